@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.20)
+project(gransol VERSION 0.1.0 LANGUAGES C CXX)
+
+# gransol: DEM granular flow coupled to per-particle heat transfer.
+# Every dependency is a Debian 12 package found with find_package; see docs/dependencies.md.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(GRANSOL_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+if(GRANSOL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(SUNDIALS REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(CLI11 QUIET)
+find_package(Git QUIET)
+
+set(GRANSOL_GIT_REV "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE GRANSOL_GIT_REV
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT GRANSOL_GIT_REV)
+    set(GRANSOL_GIT_REV "unknown")
+  endif()
+endif()
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(materials)
+add_subdirectory(dem)
+add_subdirectory(thermal)
+add_subdirectory(coupling)
+add_subdirectory(io)
+add_subdirectory(app)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,217 @@
+#include "insertion.hpp"
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace gransol::dem {
+
+double SizeDistribution::max_diameter() const {
+  if (kind == Kind::Lognormal) return std::min(d_max, unit * std::exp(ln_mean + 4 * ln_sigma));
+  return *std::max_element(diameters.begin(), diameters.end());
+}
+double SizeDistribution::mean_volume_diameter() const {
+  if (kind == Kind::Mono) return diameters[0];
+  if (kind == Kind::Lognormal) return unit * std::exp(ln_mean + 1.5 * ln_sigma * ln_sigma);  // E[d^3]^(1/3)
+  // number weights n_k ~ w_k / d_k^3; E[d^3] = sum n_k d_k^3 / sum n_k = 1 / sum(w_k / d_k^3)
+  double s = 0;
+  for (size_t k = 0; k < diameters.size(); ++k) s += mass_fractions[k] / std::pow(diameters[k], 3);
+  return std::cbrt(1.0 / s);
+}
+
+double SizeSampler::draw(std::mt19937_64& rng) {
+  switch (dist_.kind) {
+    case SizeDistribution::Kind::Mono: return dist_.diameters[0];
+    case SizeDistribution::Kind::Lognormal: {
+      std::normal_distribution<double> nd(dist_.ln_mean, dist_.ln_sigma);
+      for (int t = 0; t < 1000; ++t) {
+        const double d = dist_.unit * std::exp(nd(rng));
+        if (d >= dist_.d_min && d <= dist_.d_max) return d;
+      }
+      throw std::runtime_error("lognormal truncation leaves no probability mass");
+    }
+    case SizeDistribution::Kind::Discrete: {
+      // Largest deficit against the target share after adding one particle of the class.
+      std::uniform_real_distribution<double> u(0, 1e-12);
+      int best = 0;
+      double best_def = -INFINITY;
+      for (size_t k = 0; k < dist_.diameters.size(); ++k) {
+        if (dist_.mass_fractions[k] <= 0) continue;
+        const double target = dist_.mass_fractions[k] * total_;
+        const double def = (target - delivered_[k]) / (std::pow(dist_.diameters[k], 3)) + u(rng);
+        if (def > best_def) { best_def = def; best = int(k); }
+      }
+      const double v = std::pow(dist_.diameters[best], 3);
+      delivered_[best] += v;
+      total_ += v;
+      return dist_.diameters[best];
+    }
+  }
+  return 0;
+}
+
+namespace {
+struct LocalGrid {
+  Vec3 lo;
+  double cs;
+  int nx, ny, nz;
+  std::vector<std::vector<uint32_t>> cells;
+  void build(const Vec3& l, const Vec3& h, double c, const std::vector<Vec3>& pts) {
+    lo = l;
+    cs = c;
+    nx = std::max(1, int((h.x - l.x) / c) + 1);
+    ny = std::max(1, int((h.y - l.y) / c) + 1);
+    nz = std::max(1, int((h.z - l.z) / c) + 1);
+    cells.assign(size_t(nx) * ny * nz, {});
+    for (size_t i = 0; i < pts.size(); ++i) cells[index(pts[i])].push_back(uint32_t(i));
+  }
+  int clampi(int v, int n) const { return std::clamp(v, 0, n - 1); }
+  size_t index(const Vec3& x) const {
+    return (size_t(clampi(int((x.z - lo.z) / cs), nz)) * ny + clampi(int((x.y - lo.y) / cs), ny)) * nx +
+           clampi(int((x.x - lo.x) / cs), nx);
+  }
+  template <class F> void neighbours(const Vec3& x, F&& f) const {
+    const int ix = clampi(int((x.x - lo.x) / cs), nx), iy = clampi(int((x.y - lo.y) / cs), ny),
+              iz = clampi(int((x.z - lo.z) / cs), nz);
+    for (int z = std::max(0, iz - 1); z <= std::min(nz - 1, iz + 1); ++z)
+      for (int y = std::max(0, iy - 1); y <= std::min(ny - 1, iy + 1); ++y)
+        for (int xx = std::max(0, ix - 1); xx <= std::min(nx - 1, ix + 1); ++xx)
+          for (uint32_t j : cells[(size_t(z) * ny + y) * nx + xx]) f(j);
+  }
+};
+}  // namespace
+
+PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const DemSystem* sys, std::mt19937_64& rng,
+                       double tol, int max_iter) {
+  PackResult res;
+  const Vec3 L = reg.hi - reg.lo;
+  if (!(L.x > 0 && L.y > 0 && L.z > 0)) throw std::invalid_argument("insertion region '" + reg.name + "' has zero volume");
+  if (!(reg.phi > 0 && reg.phi <= 0.64))
+    throw std::invalid_argument("insertion region '" + reg.name + "': phi must lie in (0, 0.64] (random close packing)");
+  const double V = L.x * L.y * L.z;
+  const double dmax = sizes.distribution().max_diameter();
+
+  // Existing particles near the box stay fixed; those with centres inside count toward phi.
+  std::vector<Vec3> fx;
+  std::vector<double> fr;
+  double solid = 0;
+  if (sys) {
+    for (size_t i = 0; i < sys->p.n_local; ++i) {
+      const Vec3& x = sys->p.pos[i];
+      const double r = sys->p.radius[i];
+      bool near = true, inside = true;
+      for (int d = 0; d < 3; ++d) {
+        if (x[d] < reg.lo[d] - r - dmax || x[d] > reg.hi[d] + r + dmax) near = false;
+        if (x[d] < reg.lo[d] || x[d] > reg.hi[d]) inside = false;
+      }
+      if (near) { fx.push_back(x); fr.push_back(r); }
+      if (inside) solid += 4.0 / 3.0 * M_PI * r * r * r;
+    }
+  }
+  const double target = reg.phi * V;
+  std::vector<double> rad;
+  while (solid < target) {
+    const double d = sizes.draw(rng);
+    const double v = M_PI / 6 * d * d * d;
+    // Stop at the particle that lands nearest the target.
+    if (solid + v > target && (solid + v - target) > (target - solid)) break;
+    rad.push_back(0.5 * d);
+    solid += v;
+  }
+  res.phi_achieved = solid / V;
+  const size_t n = rad.size();
+  if (n == 0) return res;
+
+  Vec3 clo = reg.lo, chi = reg.hi;
+  std::uniform_real_distribution<double> U(0, 1);
+  std::vector<Vec3> x(n);
+  auto clamp_in = [&](Vec3& c, double r) {
+    for (int d = 0; d < 3; ++d) {
+      const double a = reg.all_in ? clo[d] + r : clo[d], b = reg.all_in ? chi[d] - r : chi[d];
+      c[d] = a <= b ? std::clamp(c[d], a, b) : 0.5 * (clo[d] + chi[d]);
+    }
+  };
+  for (size_t i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) x[i][d] = reg.lo[d] + U(rng) * L[d];
+    clamp_in(x[i], rad[i]);
+  }
+  // Fixed particles' grid, once.
+  LocalGrid fgrid;
+  const Vec3 pad{dmax, dmax, dmax};
+  fgrid.build(reg.lo - pad, reg.hi + pad, dmax, fx);
+  std::vector<Vec3> disp(n);
+  LocalGrid grid;
+  double worst = INFINITY;
+  int it = 0;
+  for (; it < max_iter; ++it) {
+    grid.build(reg.lo - pad, reg.hi + pad, dmax, x);
+    worst = 0;
+    for (size_t i = 0; i < n; ++i) {
+      Vec3 dsum{0, 0, 0};
+      grid.neighbours(x[i], [&](uint32_t j) {
+        if (j == i) return;
+        Vec3 dv = x[i] - x[j];
+        double r2 = norm2(dv), rs = rad[i] + rad[j];
+        if (r2 >= rs * rs) return;
+        double r = std::sqrt(r2);
+        if (r < 1e-15) { dv = Vec3{U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5}; r = norm(dv); }
+        const double ov = rs - r;
+        worst = std::max(worst, ov / std::min(rad[i], rad[j]));
+        dsum += dv * (0.5 * ov / r);
+      });
+      fgrid.neighbours(x[i], [&](uint32_t j) {
+        Vec3 dv = x[i] - fx[j];
+        double r2 = norm2(dv), rs = rad[i] + fr[j];
+        if (r2 >= rs * rs) return;
+        double r = std::sqrt(r2);
+        if (r < 1e-15) { dv = Vec3{0, 0, 1}; r = 1; }
+        const double ov = rs - r;
+        worst = std::max(worst, ov / std::min(rad[i], fr[j]));
+        dsum += dv * (ov / r);
+      });
+      disp[i] = dsum;
+    }
+    if (worst < tol) break;
+    // Slight over-relaxation speeds the sweep up in dense packings.
+    for (size_t i = 0; i < n; ++i) {
+      x[i] += disp[i] * 1.1;
+      clamp_in(x[i], rad[i]);
+    }
+  }
+  res.iterations = it;
+  res.max_overlap_ratio = worst;
+  if (worst >= tol) {
+    std::ostringstream os;
+    os << "insertion region '" << reg.name << "' cannot reach phi = " << reg.phi << ": overlaps stay at "
+       << 100 * worst << "% of a radius after " << it << " relaxation sweeps (box too thin for the particle size,"
+       << " or phi too close to random close packing)";
+    throw std::runtime_error(os.str());
+  }
+  res.pos = std::move(x);
+  res.diameter.resize(n);
+  for (size_t i = 0; i < n; ++i) res.diameter[i] = 2 * rad[i];
+  return res;
+}
+
+size_t insert_region(DemSystem& sys, const InsertionRegion& reg, SizeSampler& sizes, std::mt19937_64& rng) {
+  PackResult pr = pack_region(reg, sizes, &sys, rng);
+  for (size_t i = 0; i < pr.pos.size(); ++i) {
+    const double r = 0.5 * pr.diameter[i];
+    const double m = reg.density * 4.0 / 3.0 * M_PI * r * r * r;
+    sys.add_particle(reg.material, r, m, pr.pos[i], reg.velocity, reg.temperature_K, reg.compl_n, reg.compl_t);
+  }
+  return pr.pos.size();
+}
+
+void InsertionSchedule::operator()(DemSystem& sys) {
+  if (next_time < 0) next_time = region.t_start;
+  // Insert when the clock passes the next insertion time (half a step of tolerance).
+  if (sys.time + 0.5 * sys.settings.dt < next_time || next_time > region.t_end) return;
+  const size_t before = sys.p.n_local;
+  const size_t k = insert_region(sys, region, sampler, rng);
+  inserted += k;
+  for (size_t i = before; i < sys.p.n_local; ++i) inserted_mass += sys.p.mass[i];
+  next_time = region.period > 0 ? next_time + region.period : INFINITY;
+}
+
+}  // namespace gransol::dem

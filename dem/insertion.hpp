@@ -1,0 +1,84 @@
+#pragma once
+// Particle insertion: size distributions and packing of a box region to a target volume fraction.
+#include "system.hpp"
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace gransol::dem {
+
+// Discrete sizes with mass fractions (Table 3.8) or a lognormal in diameter (Table 2.4, Eq. 2.17).
+struct SizeDistribution {
+  enum class Kind { Discrete, Lognormal, Mono } kind = Kind::Mono;
+  std::vector<double> diameters;        // m (Discrete, Mono)
+  std::vector<double> mass_fractions;   // sum 1 (Discrete)
+  double ln_mean = 0, ln_sigma = 0, unit = 1e-6;  // Lognormal: ln(d/unit) ~ N(ln_mean, ln_sigma^2)
+  double d_min = 0, d_max = INFINITY;   // m, truncation of the lognormal
+  double max_diameter() const;
+  double mean_volume_diameter() const;  // m, (E[d^3])^(1/3) by number
+};
+
+// Draws diameters so that the delivered mass of each discrete class tracks its mass fraction:
+// each draw takes the class furthest below its target share (ties broken by the RNG). Over any
+// number of insertions the class shares then stay within one particle of the target, where plain
+// random draws scatter by sqrt(N). Lognormal sizes are drawn at random (inverse CDF).
+class SizeSampler {
+public:
+  explicit SizeSampler(SizeDistribution d) : dist_(std::move(d)), delivered_(dist_.diameters.size(), 0.0) {}
+  double draw(std::mt19937_64& rng);
+  const SizeDistribution& distribution() const { return dist_; }
+  const std::vector<double>& delivered_volume() const { return delivered_; }
+private:
+  SizeDistribution dist_;
+  std::vector<double> delivered_;  // m^3 per class
+  double total_ = 0;
+};
+
+struct InsertionRegion {
+  Vec3 lo, hi;            // m, box
+  double phi = 0.5;       // target solid volume fraction (volume of particles whose centres lie in the box)
+  Vec3 velocity{0, 0, 0}; // m/s, initial velocity
+  double period = 0;      // s; 0 = insert once at t_start
+  double t_start = 0, t_end = INFINITY;  // s
+  int material = 0;
+  double density = 3270;  // kg/m3
+  double temperature_K = 296.15;
+  double compl_n = 0, compl_t = 0;  // elastic compliances at the insertion temperature (1/Pa)
+  bool all_in = false;    // whole sphere inside the box (else only the centre, as LIGGGHTS' default)
+  std::string name;
+};
+
+struct PackResult {
+  std::vector<Vec3> pos;
+  std::vector<double> diameter;
+  double phi_achieved = 0;
+  double max_overlap_ratio = 0;
+  int iterations = 0;
+};
+
+// Fills the region to phi: sizes from the sampler until the solid volume (including particles of
+// `sys` already in the box) reaches phi V; random centres; then overlaps are relaxed by repeated
+// push-apart sweeps (new-new pairs move half each, new-existing pairs move the new one only),
+// keeping centres in the box. Random sequential addition stalls near phi = 0.38; this reaches 0.6.
+// Throws std::runtime_error naming the region if overlaps cannot be relaxed below `tol` (of radius).
+PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const DemSystem* sys, std::mt19937_64& rng,
+                       double tol = 2e-3, int max_iter = 4000);
+
+// Inserts a packed region into the system; returns the number of particles added.
+size_t insert_region(DemSystem& sys, const InsertionRegion& reg, SizeSampler& sizes, std::mt19937_64& rng);
+
+// Schedules an insertion region on the system (once, or topped up every `period`).
+class InsertionSchedule {
+public:
+  InsertionSchedule(InsertionRegion r, SizeDistribution d, uint64_t seed)
+      : region(std::move(r)), sampler(std::move(d)), rng(seed) {}
+  void operator()(DemSystem& sys);
+  InsertionRegion region;
+  SizeSampler sampler;
+  std::mt19937_64 rng;
+  double next_time = -1;
+  size_t inserted = 0;
+  double inserted_mass = 0;  // kg
+};
+
+}  // namespace gransol::dem

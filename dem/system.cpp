@@ -1,0 +1,811 @@
+#include "system.hpp"
+#include <omp.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace gransol::dem {
+
+using clk = std::chrono::steady_clock;
+// Loops shorter than this run on one thread: the fork costs more than the work. Results do not
+// depend on it (every element is computed the same way on any thread).
+static constexpr size_t kMinParallel = 2048;
+static double since(clk::time_point t0) { return std::chrono::duration<double>(clk::now() - t0).count(); }
+
+DemSystem::DemSystem(const DemSettings& s, int n_materials) : settings(s), n_mat_(n_materials) {
+  pair_table.resize(size_t(n_materials) * n_materials);
+}
+
+bool DemSystem::any_temperature_dependent() const {
+  for (auto& t : pair_table)
+    if (t.temperature_dependent) return true;
+  return false;
+}
+
+int64_t DemSystem::add_particle(int mat, double r, double m, const Vec3& x, const Vec3& v, double T, double cn,
+                                double ct) {
+  static_assert(sizeof(int64_t) == 8);
+  if (!(r > 0) || !(m > 0)) throw std::invalid_argument("particle radius and mass must be > 0");
+  if (mat < 0 || mat >= n_mat_) throw std::invalid_argument("particle material index out of range");
+  p.resize(p.n_local);  // drop ghosts; rebuilt at the next step
+  removed.resize(p.n_local, 0);
+  int64_t nid = 0;
+  if (next_id_ < 0) {
+    for (size_t i = 0; i < p.n_local; ++i) nid = std::max(nid, p.id[i] + 1);
+  } else {
+    nid = next_id_;
+  }
+  next_id_ = nid + 1;
+  p.push_back(nid, mat, r, m, x, v, T, cn, ct);
+  removed.push_back(0);
+  need_rebuild_ = true;
+  return nid;
+}
+
+double DemSystem::max_radius() const {
+  double r = 0;
+  for (size_t i = 0; i < p.n_local; ++i) r = std::max(r, p.radius[i]);
+  return r;
+}
+
+// ---------------------------------------------------------------- integration
+void DemSystem::integrate_first_half() {
+  const double h = 0.5 * settings.dt, dt = settings.dt;
+  const size_t n = p.n_local;
+  Vec3* __restrict x = p.pos.data();
+  Vec3* __restrict v = p.vel.data();
+  Vec3* __restrict w = p.omega.data();
+  const Vec3* F = p.force.data();
+  const Vec3* T = p.torque.data();
+  const double* im = p.inv_mass.data();
+  const double* iI = p.inv_inertia.data();
+#pragma omp parallel for schedule(static) if (n > kMinParallel)
+  for (size_t i = 0; i < n; ++i) {
+    v[i] += F[i] * (h * im[i]);
+    w[i] += T[i] * (h * iI[i]);
+    x[i] += v[i] * dt;
+  }
+}
+
+// ---------------------------------------------------------------- neighbour lists
+void DemSystem::check_rebuild() {
+  if (need_rebuild_) { rebuild(); return; }
+  const double lim = 0.25 * settings.skin * settings.skin;
+  const size_t n = p.n_local;
+  int trip = 0;
+#pragma omp parallel for schedule(static) reduction(| : trip) if (n > kMinParallel)
+  for (size_t i = 0; i < n; ++i)
+    if (norm2(p.pos[i] - p.pos_at_build[i]) > lim) trip = 1;
+  if (trip) rebuild();
+  else update_ghosts();
+}
+
+void DemSystem::update_ghosts() {
+  const size_t nl = p.n_local, ng = ghost_owner_.size();
+#pragma omp parallel for schedule(static) if (ng > kMinParallel)
+  for (size_t g = 0; g < ng; ++g) {
+    const uint32_t o = ghost_owner_[g];
+    p.pos[nl + g] = p.pos[o] + ghost_shift_[g];
+    p.vel[nl + g] = p.vel[o];
+    p.omega[nl + g] = p.omega[o];
+  }
+}
+
+void DemSystem::sync_ghost_properties() {
+  const size_t nl = p.n_local, ng = ghost_owner_.size();
+  for (size_t g = 0; g < ng; ++g) {
+    const uint32_t o = ghost_owner_[g];
+    p.radius[nl + g] = p.radius[o];
+    p.temperature[nl + g] = p.temperature[o];
+    p.compl_n[nl + g] = p.compl_n[o];
+    p.compl_t[nl + g] = p.compl_t[o];
+  }
+}
+
+namespace {
+struct Grid {
+  Vec3 lo;
+  double inv_cs;
+  int nx, ny, nz;
+  std::vector<uint32_t> start, items;  // CSR of particle indices per cell
+  int cell_of(const Vec3& x) const {
+    int ix = std::clamp(int((x.x - lo.x) * inv_cs), 0, nx - 1);
+    int iy = std::clamp(int((x.y - lo.y) * inv_cs), 0, ny - 1);
+    int iz = std::clamp(int((x.z - lo.z) * inv_cs), 0, nz - 1);
+    return (iz * ny + iy) * nx + ix;
+  }
+};
+
+Grid make_grid(const std::vector<Vec3>& pos, size_t n, double cs) {
+  Grid g;
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], pos[i][d]); hi[d] = std::max(hi[d], pos[i][d]); }
+  if (n == 0) lo = hi = Vec3{0, 0, 0};
+  // Keep the grid no larger than ~8 cells per particle (sparse domains).
+  for (;;) {
+    double nc = 1;
+    for (int d = 0; d < 3; ++d) nc *= std::max(1.0, std::floor((hi[d] - lo[d]) / cs) + 1);
+    if (nc <= 8.0 * double(n) + 64) break;
+    cs *= 1.5;
+  }
+  g.lo = lo;
+  g.inv_cs = 1.0 / cs;
+  g.nx = std::max(1, int(std::floor((hi.x - lo.x) / cs)) + 1);
+  g.ny = std::max(1, int(std::floor((hi.y - lo.y) / cs)) + 1);
+  g.nz = std::max(1, int(std::floor((hi.z - lo.z) / cs)) + 1);
+  const size_t ncell = size_t(g.nx) * g.ny * g.nz;
+  g.start.assign(ncell + 1, 0);
+  std::vector<int> cell(n);
+  for (size_t i = 0; i < n; ++i) { cell[i] = g.cell_of(pos[i]); ++g.start[cell[i] + 1]; }
+  for (size_t c = 0; c < ncell; ++c) g.start[c + 1] += g.start[c];
+  g.items.resize(n);
+  std::vector<uint32_t> fill(g.start.begin(), g.start.end() - 1);
+  for (size_t i = 0; i < n; ++i) g.items[fill[cell[i]]++] = uint32_t(i);
+  return g;
+}
+
+inline uint64_t pair_key(int64_t a, int64_t b) {
+  const uint64_t lo = uint64_t(std::min(a, b)), hi = uint64_t(std::max(a, b));
+  return (lo << 32) | (hi & 0xffffffffu);
+}
+struct KeyedHistory {
+  uint64_t key;
+  Vec3 shear, roll;  // oriented so that the smaller id is 'a' (or the particle, for walls)
+  bool operator<(const KeyedHistory& o) const { return key < o.key; }
+};
+const KeyedHistory* find_key(const std::vector<KeyedHistory>& v, uint64_t k) {
+  auto it = std::lower_bound(v.begin(), v.end(), KeyedHistory{k, {}, {}});
+  return (it != v.end() && it->key == k) ? &*it : nullptr;
+}
+}  // namespace
+
+void DemSystem::rebuild() {
+  auto t0 = clk::now();
+  ++rebuilds;
+  const size_t nl_old = p.n_local;
+  removed.resize(nl_old, 0);
+
+  // Old history, keyed by particle ids (indices change below).
+  std::vector<KeyedHistory> old_pairs, old_walls;
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    if (pair_shear_[k] == Vec3{} && pair_roll_[k] == Vec3{}) continue;
+    const int64_t ia = p.id[pairs_[k].a], ib = p.id[owner(pairs_[k].b)];
+    const double s = ia < ib ? 1.0 : -1.0;
+    old_pairs.push_back({pair_key(ia, ib), pair_shear_[k] * s, pair_roll_[k] * s});
+  }
+  for (size_t i = 0; i + 1 < wall_off_.size() && i < nl_old; ++i)
+    for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c) {
+      if (wall_shear_[c] == Vec3{} && wall_roll_[c] == Vec3{}) continue;
+      old_walls.push_back({(uint64_t(p.id[i]) << 20) | wall_elem_[c], wall_shear_[c], wall_roll_[c]});
+    }
+  std::sort(old_pairs.begin(), old_pairs.end());
+  std::sort(old_walls.begin(), old_walls.end());
+
+  // Wrap periodic coordinates; check the domain and the state.
+  for (size_t i = 0; i < nl_old; ++i) {
+    if (removed[i]) continue;
+    for (int d = 0; d < 3; ++d) {
+      double& x = p.pos[i][d];
+      if (!std::isfinite(x) || !std::isfinite(p.vel[i][d]))
+        throw InstabilityError("non-finite position or velocity (NaN/Inf); likely cause: time step too large "
+                               "against the Rayleigh time, or an overlapping insertion", step_count, {p.id[i]});
+      if (settings.periodic[d]) {
+        const double L = settings.box_hi[d] - settings.box_lo[d];
+        while (x < settings.box_lo[d]) { x += L; p.pos_at_build[i][d] += L; }
+        while (x >= settings.box_hi[d]) { x -= L; p.pos_at_build[i][d] -= L; }
+      } else if (x < settings.box_lo[d] || x > settings.box_hi[d]) {
+        std::ostringstream os;
+        os << "particle " << p.id[i] << " left the domain in direction " << "xyz"[d] << " (at " << x
+           << " m, domain [" << settings.box_lo[d] << ", " << settings.box_hi[d]
+           << "] m) where no outlet is; likely cause: a missing wall or outlet, or an unstable contact";
+        throw InstabilityError(os.str(), step_count, {p.id[i]});
+      }
+    }
+  }
+
+  // Compact removed particles and sort the rest spatially (counting sort by cell).
+  const double rmax = max_radius();
+  cell_size_ = 2.0 * rmax + settings.skin;
+  std::vector<uint32_t> keep;
+  keep.reserve(nl_old);
+  for (size_t i = 0; i < nl_old; ++i)
+    if (!removed[i]) keep.push_back(uint32_t(i));
+  std::vector<uint32_t> perm;
+  if (++rebuilds_since_sort_ >= settings.sort_every_rebuilds) {
+    rebuilds_since_sort_ = 0;
+    std::vector<Vec3> kp(keep.size());
+    for (size_t k = 0; k < keep.size(); ++k) kp[k] = p.pos[keep[k]];
+    Grid g = make_grid(kp, kp.size(), cell_size_);
+    perm.resize(keep.size());
+    for (size_t k = 0; k < keep.size(); ++k) perm[k] = keep[g.items[k]];
+  } else {
+    perm = keep;
+  }
+  p.resize(nl_old);
+  p.permute(perm);
+  p.n_local = perm.size();
+  removed.assign(p.n_local, 0);
+
+  build_ghosts();
+  build_pairs();
+  auto find_pair = [&](int64_t ia, int64_t ib, Vec3& s, Vec3& r) {
+    if (const KeyedHistory* h = find_key(old_pairs, pair_key(ia, ib))) {
+      const double sg = ia < ib ? 1.0 : -1.0;
+      s = h->shear * sg;
+      r = h->roll * sg;
+    }
+  };
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    if (old_pairs.empty()) break;
+    find_pair(p.id[pairs_[k].a], p.id[owner(pairs_[k].b)], pair_shear_[k], pair_roll_[k]);
+  }
+  build_walls();
+  if (!old_walls.empty())
+    for (size_t i = 0; i < p.n_local; ++i)
+      for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
+        if (const KeyedHistory* h = find_key(old_walls, (uint64_t(p.id[i]) << 20) | wall_elem_[c])) {
+          wall_shear_[c] = h->shear;
+          wall_roll_[c] = h->roll;
+        }
+  for (size_t i = 0; i < p.n_local; ++i) p.pos_at_build[i] = p.pos[i];
+  need_rebuild_ = false;
+  timers.neighbor += since(t0);
+}
+
+void DemSystem::build_ghosts() {
+  ghost_owner_.clear();
+  ghost_shift_.clear();
+  const size_t nl = p.n_local;
+  p.resize(nl);
+  const double w = cell_size_;
+  for (int d = 0; d < 3; ++d) {
+    if (!settings.periodic[d]) continue;
+    const double L = settings.box_hi[d] - settings.box_lo[d];
+    if (L < 2.0 * w) {
+      std::ostringstream os;
+      os << "periodic length in " << "xyz"[d] << " (" << L << " m) is below twice the neighbour cutoff (" << 2 * w
+         << " m); enlarge the box";
+      throw std::invalid_argument(os.str());
+    }
+    const size_t n_now = p.size();
+    for (size_t i = 0; i < n_now; ++i) {
+      for (int side = 0; side < 2; ++side) {
+        const double x = p.pos[i][d];
+        const bool make = side == 0 ? (x < settings.box_lo[d] + w) : (x >= settings.box_hi[d] - w);
+        if (!make) continue;
+        Vec3 shift{0, 0, 0};
+        shift[d] = side == 0 ? L : -L;
+        const uint32_t o = i < nl ? uint32_t(i) : ghost_owner_[i - nl];
+        const Vec3 base_shift = i < nl ? Vec3{0, 0, 0} : ghost_shift_[i - nl];
+        const size_t g = p.size();
+        p.resize(g + 1);
+        p.copy_entry(g, i);
+        p.pos[g] = p.pos[i] + shift;
+        ghost_owner_.push_back(o);
+        ghost_shift_.push_back(base_shift + shift);
+      }
+    }
+  }
+}
+
+void DemSystem::build_pairs() {
+  const size_t nl = p.n_local, nall = p.size();
+  Grid g = make_grid(p.pos, nall, cell_size_);
+  const double skin = settings.skin;
+  constexpr size_t kChunk = 256;  // fixed chunking keeps the list order independent of thread count
+  const size_t nchunks = (nl + kChunk - 1) / kChunk;
+  std::vector<std::vector<PairEntry>> chunk_pairs(nchunks);
+  const auto& pos = p.pos;
+  const auto& rad = p.radius;
+  const auto& ids = p.id;
+#pragma omp parallel for schedule(dynamic, 4) if (nchunks > 2)
+  for (size_t c = 0; c < nchunks; ++c) {
+    auto& out = chunk_pairs[c];
+    const size_t i1 = std::min(nl, (c + 1) * kChunk);
+    for (size_t i = c * kChunk; i < i1; ++i) {
+      const Vec3 xi = pos[i];
+      const int ix = std::clamp(int((xi.x - g.lo.x) * g.inv_cs), 0, g.nx - 1);
+      const int iy = std::clamp(int((xi.y - g.lo.y) * g.inv_cs), 0, g.ny - 1);
+      const int iz = std::clamp(int((xi.z - g.lo.z) * g.inv_cs), 0, g.nz - 1);
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int cz = iz + dz;
+        if (cz < 0 || cz >= g.nz) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int cy = iy + dy;
+          if (cy < 0 || cy >= g.ny) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int cx = ix + dx;
+            if (cx < 0 || cx >= g.nx) continue;
+            const int cell = (cz * g.ny + cy) * g.nx + cx;
+            for (uint32_t q = g.start[cell]; q < g.start[cell + 1]; ++q) {
+              const uint32_t j = g.items[q];
+              if (j < nl) {
+                if (j <= i) continue;
+              } else {
+                const uint32_t o = ghost_owner_[j - nl];
+                if (!(ids[i] < ids[o])) continue;
+              }
+              const double cut = rad[i] + rad[j] + skin;  // Eq. 3.10
+              if (norm2(xi - pos[j]) < cut * cut) out.push_back({uint32_t(i), j});
+            }
+          }
+        }
+      }
+    }
+  }
+  pairs_.clear();
+  for (auto& v : chunk_pairs) pairs_.insert(pairs_.end(), v.begin(), v.end());
+  const size_t np = pairs_.size();
+  pair_shear_.assign(np, Vec3{});
+  pair_roll_.assign(np, Vec3{});
+  pair_F_.resize(np);
+  pair_Ta_.resize(np);
+  pair_Tb_.resize(np);
+  pair_delta_.assign(np, 0.0);
+  pair_fn_.assign(np, 0.0);
+  // CSR of pairs per local particle, in pair order: the fixed summation order of the gather.
+  part_off_.assign(nl + 1, 0);
+  for (auto& e : pairs_) { ++part_off_[e.a + 1]; ++part_off_[owner(e.b) + 1]; }
+  for (size_t i = 0; i < nl; ++i) part_off_[i + 1] += part_off_[i];
+  part_pairs_.resize(part_off_[nl]);
+  std::vector<uint32_t> fill(part_off_.begin(), part_off_.end() - 1);
+  for (size_t k = 0; k < np; ++k) {
+    part_pairs_[fill[pairs_[k].a]++] = uint32_t(2 * k);
+    part_pairs_[fill[owner(pairs_[k].b)]++] = uint32_t(2 * k + 1);
+  }
+}
+
+void DemSystem::build_walls() {
+  const size_t nl = p.n_local;
+  wall_off_.assign(nl + 1, 0);
+  wall_elem_.clear();
+  if (walls.empty() || nl == 0) {
+    wall_shear_.clear(); wall_roll_.clear(); wall_delta_.clear(); wall_fn_.clear(); wall_active_.clear();
+    return;
+  }
+  if (walls.size() >= (1u << 20)) throw std::invalid_argument("more than 2^20 wall elements");
+  const double skin = settings.skin;
+  // Per particle, every element within r + skin (elements are few or are mesh triangles with
+  // bounding boxes; the AABB test skips distant triangles cheaply).
+  std::vector<Vec3> lo(walls.size()), hi(walls.size());
+  const double pad = max_radius() + skin;
+  for (size_t w = 0; w < walls.size(); ++w) {
+    if (walls[w].infinite) { lo[w] = {-INFINITY, -INFINITY, -INFINITY}; hi[w] = {INFINITY, INFINITY, INFINITY}; continue; }
+    lo[w] = {INFINITY, INFINITY, INFINITY};
+    hi[w] = {-INFINITY, -INFINITY, -INFINITY};
+    for (auto& v : walls[w].vertices)
+      for (int d = 0; d < 3; ++d) { lo[w][d] = std::min(lo[w][d], v[d] - pad); hi[w][d] = std::max(hi[w][d], v[d] + pad); }
+  }
+  std::vector<std::vector<uint32_t>> per(nl);
+#pragma omp parallel for schedule(static) if (nl > kMinParallel)
+  for (size_t i = 0; i < nl; ++i) {
+    const Vec3 x = p.pos[i];
+    for (size_t w = 0; w < walls.size(); ++w) {
+      if (x.x < lo[w].x || x.x > hi[w].x || x.y < lo[w].y || x.y > hi[w].y || x.z < lo[w].z || x.z > hi[w].z) continue;
+      ClosestPoint cp;
+      if (!closest_point(walls[w], x, cp)) {
+        // Behind a one-sided element, but close to its plane: still a candidate (it may cross).
+        if (std::fabs(dot(x - walls[w].origin, walls[w].normal)) > p.radius[i] + skin) continue;
+        per[i].push_back(uint32_t(w));
+        continue;
+      }
+      if (cp.dist < p.radius[i] + skin) per[i].push_back(uint32_t(w));
+    }
+  }
+  for (size_t i = 0; i < nl; ++i) {
+    wall_off_[i + 1] = wall_off_[i] + uint32_t(per[i].size());
+    wall_elem_.insert(wall_elem_.end(), per[i].begin(), per[i].end());
+  }
+  const size_t nc = wall_elem_.size();
+  wall_shear_.assign(nc, Vec3{});
+  wall_roll_.assign(nc, Vec3{});
+  wall_delta_.assign(nc, 0.0);
+  wall_fn_.assign(nc, 0.0);
+  wall_active_.assign(nc, 0);
+}
+
+// ---------------------------------------------------------------- forces
+template <RollingModel RM, bool VarT>
+void DemSystem::compute_forces() {
+  const size_t np = pairs_.size(), nl = p.n_local;
+  const PairEntry* __restrict pr = pairs_.data();
+  const Vec3* __restrict x = p.pos.data();
+  const Vec3* __restrict v = p.vel.data();
+  const Vec3* __restrict w = p.omega.data();
+  const double* __restrict R = p.radius.data();
+  const double* __restrict m = p.mass.data();
+  const double* __restrict cn = p.compl_n.data();
+  const double* __restrict ct = p.compl_t.data();
+  const double* __restrict T = p.temperature.data();
+  const int32_t* __restrict mat = p.material.data();
+  const PairPropertyTable* tab = pair_table.data();
+  const int nm = n_mat_;
+  const double dt = settings.dt;
+  const bool limit = settings.limit_force;
+  Vec3* __restrict shear = pair_shear_.data();
+  Vec3* __restrict roll = pair_roll_.data();
+  Vec3* __restrict oF = pair_F_.data();
+  Vec3* __restrict oTa = pair_Ta_.data();
+  Vec3* __restrict oTb = pair_Tb_.data();
+  double* __restrict od = pair_delta_.data();
+  double* __restrict ofn = pair_fn_.data();
+
+#pragma omp parallel for schedule(static) if (np > kMinParallel)
+  for (size_t k = 0; k < np; ++k) {
+    const uint32_t a = pr[k].a, b = pr[k].b;
+    const Vec3 d = x[a] - x[b];
+    const double rs = R[a] + R[b];
+    const double r2 = norm2(d);
+    if (r2 >= rs * rs) {
+      shear[k] = Vec3{};
+      roll[k] = Vec3{};
+      oF[k] = oTa[k] = oTb[k] = Vec3{};
+      od[k] = 0;
+      ofn[k] = 0;
+      continue;
+    }
+    const double r = std::sqrt(r2);
+    ContactGeometry g;
+    g.n = d * (1.0 / r);
+    g.delta = rs - r;
+    g.v_rel = v[a] - v[b];
+    g.omega_i = w[a];
+    g.omega_j = w[b];
+    g.R_i = R[a];
+    g.R_j = R[b];
+    const PairPropertyTable& t = tab[mat[a] * nm + mat[b]];
+    ContactParams cp;
+    cp.E_eff = 1.0 / (cn[a] + cn[b]);
+    cp.G_eff = 1.0 / (ct[a] + ct[b]);
+    cp.R_eff = R[a] * R[b] / rs;
+    cp.m_eff = m[a] * m[b] / (m[a] + m[b]);
+    if constexpr (VarT) {
+      const double Tc = 0.5 * (T[a] + T[b]);
+      cp.beta = t.temperature_dependent ? t.beta_T(Tc) : t.beta;
+      cp.mu_s = t.temperature_dependent ? t.mu_s_T(Tc) : t.mu_s;
+      cp.mu_r = t.temperature_dependent ? t.mu_r_T(Tc) : t.mu_r;
+    } else {
+      cp.beta = t.beta;
+      cp.mu_s = t.mu_s;
+      cp.mu_r = t.mu_r;
+    }
+    cp.dt = dt;
+    cp.limit_force = limit;
+    const ContactResult res = contact_force<RM>(g, cp, shear[k], roll[k]);
+    oF[k] = res.force_i;
+    oTa[k] = res.torque_i;
+    oTb[k] = res.torque_j;
+    od[k] = g.delta;
+    ofn[k] = res.Fn;
+  }
+
+  // Per particle: gather pair results in a fixed order, add walls and gravity, second half-kick.
+  const uint32_t* __restrict off = part_off_.data();
+  const uint32_t* __restrict pp = part_pairs_.data();
+  const uint32_t* __restrict woff = wall_off_.data();
+  const uint32_t* __restrict welem = wall_elem_.data();
+  const WallElement* walls_p = walls.data();
+  const double* wcn = wall_compl_n.data();
+  const double* wct = wall_compl_t.data();
+  Vec3* __restrict F = p.force.data();
+  Vec3* __restrict Tq = p.torque.data();
+  const Vec3 grav = settings.gravity;
+  const bool kick = do_kick_;
+  const double h = 0.5 * dt;
+  Vec3* __restrict vv = p.vel.data();
+  Vec3* __restrict ww = p.omega.data();
+  const double* im = p.inv_mass.data();
+  const double* iI = p.inv_inertia.data();
+#pragma omp parallel for schedule(static) if (nl > kMinParallel)
+  for (size_t i = 0; i < nl; ++i) {
+    Vec3 f = grav * m[i];
+    Vec3 tq{0, 0, 0};
+    for (uint32_t q = off[i]; q < off[i + 1]; ++q) {
+      const uint32_t e = pp[q], k = e >> 1;
+      if (e & 1u) { f -= oF[k]; tq += oTb[k]; }
+      else { f += oF[k]; tq += oTa[k]; }
+    }
+    const uint32_t c0 = woff[i], c1 = woff[i + 1];
+    if (c1 > c0) {
+      // Closest points first, then one contact per dedup group: faces win over edges/vertices; among
+      // edge/vertex contacts of a group only the deepest counts (a sphere over a shared mesh edge).
+      constexpr int kMax = 32;
+      ClosestPoint cps[kMax];
+      bool touch[kMax];
+      const int nc = int(std::min<uint32_t>(c1 - c0, kMax));
+      for (int q = 0; q < nc; ++q) {
+        const WallElement& we = walls_p[welem[c0 + q]];
+        touch[q] = closest_point(we, x[i], cps[q]) && cps[q].dist < R[i] && cps[q].dist > 0;
+      }
+      for (int q = 0; q < nc; ++q) {
+        if (!touch[q]) continue;
+        const int grp = walls_p[welem[c0 + q]].group;
+        for (int s = 0; s < nc; ++s) {
+          if (s == q || !touch[s] || walls_p[welem[c0 + s]].group != grp) continue;
+          if (cps[q].feature != Feature::Face) {
+            if (cps[s].feature == Feature::Face) { touch[q] = false; break; }
+            if (cps[s].dist < cps[q].dist || (cps[s].dist == cps[q].dist && s < q)) { touch[q] = false; break; }
+          }
+        }
+      }
+      for (int q = 0; q < nc; ++q) {
+        const uint32_t c = c0 + q;
+        const uint32_t we_i = welem[c];
+        if (!touch[q]) {
+          wall_shear_[c] = Vec3{};
+          wall_roll_[c] = Vec3{};
+          wall_delta_[c] = 0;
+          wall_fn_[c] = 0;
+          wall_active_[c] = 0;
+          continue;
+        }
+        const WallElement& we = walls_p[we_i];
+        ContactGeometry g;
+        g.n = (x[i] - cps[q].point) * (1.0 / cps[q].dist);
+        g.delta = R[i] - cps[q].dist;
+        g.v_rel = v[i];
+        g.omega_i = w[i];
+        g.omega_j = Vec3{};
+        g.R_i = R[i];
+        g.R_j = 0;
+        const PairPropertyTable& t = tab[mat[i] * nm + we.material];
+        ContactParams cp;
+        cp.E_eff = 1.0 / (cn[i] + wcn[we_i]);
+        cp.G_eff = 1.0 / (ct[i] + wct[we_i]);
+        cp.R_eff = R[i];
+        cp.m_eff = m[i];
+        if constexpr (VarT) {
+          const double Tc = 0.5 * (T[i] + we.temperature_K);
+          cp.beta = t.temperature_dependent ? t.beta_T(Tc) : t.beta;
+          cp.mu_s = t.temperature_dependent ? t.mu_s_T(Tc) : t.mu_s;
+          cp.mu_r = t.temperature_dependent ? t.mu_r_T(Tc) : t.mu_r;
+        } else {
+          cp.beta = t.beta;
+          cp.mu_s = t.mu_s;
+          cp.mu_r = t.mu_r;
+        }
+        cp.dt = dt;
+        cp.limit_force = limit;
+        const ContactResult res = contact_force<RM>(g, cp, wall_shear_[c], wall_roll_[c]);
+        f += res.force_i;
+        tq += res.torque_i;
+        wall_delta_[c] = g.delta;
+        wall_fn_[c] = res.Fn;
+        wall_active_[c] = 1;
+      }
+    }
+    F[i] = f;
+    Tq[i] = tq;
+    if (kick) {
+      vv[i] += f * (h * im[i]);
+      ww[i] += tq * (h * iI[i]);
+    }
+  }
+}
+
+void DemSystem::dispatch_forces() {
+  const bool varT = any_temperature_dependent();
+  switch (settings.rolling) {
+    case RollingModel::None:
+      varT ? compute_forces<RollingModel::None, true>() : compute_forces<RollingModel::None, false>();
+      break;
+    case RollingModel::CDT:
+      varT ? compute_forces<RollingModel::CDT, true>() : compute_forces<RollingModel::CDT, false>();
+      break;
+    case RollingModel::EPSD2:
+      varT ? compute_forces<RollingModel::EPSD2, true>() : compute_forces<RollingModel::EPSD2, false>();
+      break;
+  }
+}
+
+void DemSystem::step() {
+  if (wall_compl_n.size() != walls.size() || wall_compl_t.size() != walls.size())
+    throw std::invalid_argument("wall compliances not set for every wall element");
+  if (!forces_valid_) {
+    // Velocity Verlet needs F(t0): compute it once without a kick.
+    rebuild();
+    do_kick_ = false;
+    dispatch_forces();
+    do_kick_ = true;
+    forces_valid_ = true;
+  }
+  auto t0 = clk::now();
+  integrate_first_half();
+  timers.integrate += since(t0);
+  check_rebuild();
+  t0 = clk::now();
+  dispatch_forces();
+  timers.force += since(t0);
+  time += settings.dt;
+  ++step_count;
+  t0 = clk::now();
+  apply_outlets();
+  for (auto& f : post_step) f(*this);
+  if (settings.check_every > 0 && step_count % settings.check_every == 0) stability_check();
+  timers.other += since(t0);
+}
+
+void DemSystem::run(long n) {
+  for (long s = 0; s < n; ++s) step();
+}
+
+void DemSystem::apply_outlets() {
+  if (outlets.empty()) return;
+  removed.resize(p.n_local, 0);
+  bool any = false;
+  for (size_t i = 0; i < p.n_local; ++i) {
+    if (removed[i]) continue;
+    for (size_t o = 0; o < outlets.size(); ++o)
+      if (dot(p.pos[i] - outlets[o].origin, outlets[o].normal) > 0) {
+        removed[i] = 1;
+        any = true;
+        outlet_events.push_back({time, p.id[i], p.mass[i], p.pos[i], p.vel[i], int(o)});
+        break;
+      }
+  }
+  if (any) need_rebuild_ = true;
+}
+
+void DemSystem::stability_check() {
+  const double ratio = max_overlap_ratio();
+  if (ratio > settings.max_overlap_fraction) {
+    // Name the worst contact's particles.
+    std::vector<int64_t> who;
+    double worst = 0;
+    for (size_t k = 0; k < pairs_.size(); ++k) {
+      const double rr = pair_delta_[k] / std::min(p.radius[pairs_[k].a], p.radius[pairs_[k].b]);
+      if (rr > worst) { worst = rr; who = {p.id[pairs_[k].a], p.id[owner(pairs_[k].b)]}; }
+    }
+    for (size_t i = 0; i < p.n_local; ++i)
+      for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
+        if (wall_delta_[c] / p.radius[i] > worst) { worst = wall_delta_[c] / p.radius[i]; who = {p.id[i]}; }
+    std::ostringstream os;
+    os << "overlap of " << 100 * ratio << "% of a radius exceeds the limit of " << 100 * settings.max_overlap_fraction
+       << "% at step " << step_count << " (t = " << time
+       << " s); likely cause: time step too large against the Rayleigh time, impact speed too high for the"
+          " stiffness, or E scaled down too far";
+    throw InstabilityError(os.str(), step_count, who);
+  }
+  for (size_t i = 0; i < p.n_local; ++i)
+    if (!std::isfinite(p.pos[i].x + p.pos[i].y + p.pos[i].z + p.vel[i].x + p.vel[i].y + p.vel[i].z +
+                       p.omega[i].x + p.omega[i].y + p.omega[i].z))
+      throw InstabilityError("non-finite state (NaN/Inf) at step " + std::to_string(step_count) +
+                                 "; likely cause: time step too large against the Rayleigh time",
+                             step_count, {p.id[i]});
+}
+
+// ---------------------------------------------------------------- observables
+double DemSystem::kinetic_energy() const {
+  double e = 0;
+  for (size_t i = 0; i < p.n_local; ++i) e += 0.5 * p.mass[i] * norm2(p.vel[i]);
+  return e;
+}
+double DemSystem::rotational_energy() const {
+  double e = 0;
+  for (size_t i = 0; i < p.n_local; ++i) e += 0.5 / p.inv_inertia[i] * norm2(p.omega[i]);
+  return e;
+}
+double DemSystem::potential_energy_gravity() const {
+  double e = 0;
+  for (size_t i = 0; i < p.n_local; ++i) e -= p.mass[i] * dot(settings.gravity, p.pos[i]);
+  return e;
+}
+double DemSystem::elastic_energy() {
+  double e = 0;
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    if (pair_delta_[k] <= 0) continue;
+    const uint32_t a = pairs_[k].a, b = pairs_[k].b;
+    e += hertz_energy(1.0 / (p.compl_n[a] + p.compl_n[b]), effective_radius(p.radius[a], p.radius[b]), pair_delta_[k]);
+  }
+  for (size_t i = 0; i < p.n_local; ++i)
+    for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
+      if (wall_delta_[c] > 0)
+        e += hertz_energy(1.0 / (p.compl_n[i] + wall_compl_n[wall_elem_[c]]), p.radius[i], wall_delta_[c]);
+  return e;
+}
+size_t DemSystem::contact_count() const {
+  size_t c = 0;
+  for (double d : pair_delta_) c += d > 0;
+  for (double d : wall_delta_) c += d > 0;
+  return c;
+}
+double DemSystem::max_overlap_ratio() const {
+  double r = 0;
+  for (size_t k = 0; k < pairs_.size(); ++k)
+    if (pair_delta_[k] > 0) r = std::max(r, pair_delta_[k] / std::min(p.radius[pairs_[k].a], p.radius[pairs_[k].b]));
+  for (size_t i = 0; i < p.n_local && i + 1 < wall_off_.size(); ++i)
+    for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c) r = std::max(r, wall_delta_[c] / p.radius[i]);
+  return r;
+}
+double DemSystem::total_mass() const {
+  double m = 0;
+  for (size_t i = 0; i < p.n_local; ++i) m += p.mass[i];
+  return m;
+}
+
+std::vector<std::pair<int64_t, int64_t>> DemSystem::brute_force_contacts() const {
+  std::vector<std::pair<int64_t, int64_t>> out;
+  for (size_t i = 0; i < p.n_local; ++i)
+    for (size_t j = i + 1; j < p.n_local; ++j) {
+      Vec3 d = p.pos[i] - p.pos[j];
+      for (int k = 0; k < 3; ++k)
+        if (settings.periodic[k]) {
+          const double L = settings.box_hi[k] - settings.box_lo[k];
+          d[k] -= L * std::round(d[k] / L);
+        }
+      const double rs = p.radius[i] + p.radius[j];
+      if (norm2(d) < rs * rs) out.emplace_back(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]));
+    }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+std::vector<std::pair<int64_t, int64_t>> DemSystem::list_contacts() const {
+  std::vector<std::pair<int64_t, int64_t>> out;
+  for (size_t k = 0; k < pairs_.size(); ++k)
+    if (pair_delta_[k] > 0) {
+      const int64_t a = p.id[pairs_[k].a], b = p.id[owner(pairs_[k].b)];
+      out.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<DemSystem::HistoryRecord> DemSystem::pair_history() const {
+  std::vector<HistoryRecord> h;
+  for (size_t k = 0; k < pairs_.size(); ++k)
+    if (!(pair_shear_[k] == Vec3{}) || !(pair_roll_[k] == Vec3{}))
+      h.push_back({p.id[pairs_[k].a], p.id[owner(pairs_[k].b)], pair_shear_[k], pair_roll_[k]});
+  return h;
+}
+std::vector<DemSystem::HistoryRecord> DemSystem::wall_history() const {
+  std::vector<HistoryRecord> h;
+  for (size_t i = 0; i < p.n_local && i + 1 < wall_off_.size(); ++i)
+    for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
+      if (!(wall_shear_[c] == Vec3{}) || !(wall_roll_[c] == Vec3{}))
+        h.push_back({p.id[i], int64_t(wall_elem_[c]), wall_shear_[c], wall_roll_[c]});
+  return h;
+}
+
+void DemSystem::restore_lists(const std::vector<HistoryRecord>& ph, const std::vector<HistoryRecord>& wh) {
+  // Rebuild the lists exactly as the last rebuild laid them out: from the positions at that build,
+  // in the stored particle order, without sorting. Then fill history by key and restore positions.
+  std::vector<Vec3> cur(p.pos.begin(), p.pos.begin() + p.n_local);
+  p.resize(p.n_local);
+  for (size_t i = 0; i < p.n_local; ++i) p.pos[i] = p.pos_at_build[i];
+  cell_size_ = 2.0 * max_radius() + settings.skin;
+  build_ghosts();
+  build_pairs();
+  build_walls();
+  std::vector<KeyedHistory> kp, kw;
+  for (auto& r : ph) {
+    const double s = r.a < r.b ? 1.0 : -1.0;
+    kp.push_back({pair_key(r.a, r.b), r.shear * s, r.roll * s});
+  }
+  for (auto& r : wh) kw.push_back({(uint64_t(r.a) << 20) | uint64_t(r.b), r.shear, r.roll});
+  std::sort(kp.begin(), kp.end());
+  std::sort(kw.begin(), kw.end());
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    const int64_t ia = p.id[pairs_[k].a], ib = p.id[owner(pairs_[k].b)];
+    if (const KeyedHistory* h = find_key(kp, pair_key(ia, ib))) {
+      const double s = ia < ib ? 1.0 : -1.0;
+      pair_shear_[k] = h->shear * s;
+      pair_roll_[k] = h->roll * s;
+    }
+  }
+  for (size_t i = 0; i < p.n_local; ++i)
+    for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
+      if (const KeyedHistory* h = find_key(kw, (uint64_t(p.id[i]) << 20) | wall_elem_[c])) {
+        wall_shear_[c] = h->shear;
+        wall_roll_[c] = h->roll;
+      }
+  for (size_t i = 0; i < p.n_local; ++i) p.pos[i] = cur[i];
+  update_ghosts();
+  removed.assign(p.n_local, 0);
+  need_rebuild_ = false;
+  forces_valid_ = true;
+}
+
+}  // namespace gransol::dem

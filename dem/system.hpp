@@ -1,0 +1,184 @@
+#pragma once
+// The DEM driver: velocity Verlet over particles, a Verlet neighbour list with skin built from
+// linked cells, contact history that survives rebuilds, periodic images as ghosts, walls and
+// outlets. One driver, specialised once per run on the rolling model and on whether contact
+// properties follow temperature (HOOMD-style: choose at the case boundary, run a tight loop).
+#include "contact_law.hpp"
+#include "particles.hpp"
+#include "walls.hpp"
+#include "materials/interpolation.hpp"
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace gransol::dem {
+
+// A run that has gone wrong: NaN, excessive overlap, a particle outside the domain.
+struct InstabilityError : std::runtime_error {
+  long step;
+  std::vector<int64_t> particles;
+  InstabilityError(const std::string& m, long s, std::vector<int64_t> p)
+      : std::runtime_error(m), step(s), particles(std::move(p)) {}
+};
+
+// Contact properties of one material pair: constant, or sampled on a uniform temperature grid
+// and looked up at the contact temperature (mean of the two partners').
+struct PairPropertyTable {
+  bool temperature_dependent = false;
+  double beta = 0, mu_s = 0, mu_r = 0;  // constant values (beta from Eq. 3.1)
+  materials::UniformTable beta_T, mu_s_T, mu_r_T;
+};
+
+struct DemSettings {
+  double dt = 1e-6;          // s
+  double skin = 1e-4;        // m, Verlet skin s of Eq. 3.10
+  Vec3 gravity{0, 0, -9.81}; // m/s^2
+  RollingModel rolling = RollingModel::CDT;
+  std::array<bool, 3> periodic{false, false, false};
+  Vec3 box_lo{-1, -1, -1}, box_hi{1, 1, 1};  // m: periodic box; in other directions the domain, outside which particles are an error
+  bool limit_force = false;  // clamp attractive Hertz normal force (LIGGGHTS default: off)
+  int check_every = 100;     // steps between stability checks
+  double max_overlap_fraction = 0.05;  // of the smaller radius
+  int sort_every_rebuilds = 1;         // spatial sort at every n-th rebuild
+};
+
+struct OutletPlane {
+  Vec3 origin, normal;  // a particle whose centre passes to the +normal side is removed (m, -)
+  std::string name;
+};
+struct OutletEvent {
+  double t;  // s
+  int64_t id;
+  double mass;  // kg
+  Vec3 pos, vel;
+  int outlet;
+};
+
+// One pair of the neighbour list. a is local; b is local or ghost.
+struct PairEntry {
+  uint32_t a, b;
+};
+
+struct Timers {
+  double neighbor = 0, force = 0, integrate = 0, other = 0;  // s
+};
+
+class DemSystem {
+public:
+  DemSystem(const DemSettings& s, int n_materials);
+
+  // Set-up. Materials are indices 0..n_materials-1; the caller fills pair tables and compliances.
+  DemSettings settings;
+  Particles p;
+  std::vector<WallElement> walls;
+  std::vector<double> wall_compl_n, wall_compl_t;  // per wall element (1/Pa)
+  std::vector<PairPropertyTable> pair_table;       // n_mat * n_mat, symmetric
+  std::vector<OutletPlane> outlets;
+  std::vector<OutletEvent> outlet_events;
+
+  int n_materials() const { return n_mat_; }
+  PairPropertyTable& pair(int a, int b) { return pair_table[a * n_mat_ + b]; }
+  void set_pair(int a, int b, const PairPropertyTable& t) { pair_table[a * n_mat_ + b] = t; pair_table[b * n_mat_ + a] = t; }
+  bool any_temperature_dependent() const;
+
+  int64_t add_particle(int mat, double radius, double mass, const Vec3& x, const Vec3& v, double T, double cn, double ct);
+  void request_rebuild() { need_rebuild_ = true; }
+
+  // Advance one step / n steps.
+  void step();
+  void run(long n);
+  // Hook run after each step (insertion schedules, thermal coupling); the driver stays unaware.
+  std::vector<std::function<void(DemSystem&)>> post_step;
+
+  double time = 0;  // s
+  long step_count = 0;
+  long rebuilds = 0;
+  Timers timers;
+
+  // Observables
+  double kinetic_energy() const;     // J, translational
+  double rotational_energy() const;  // J
+  double potential_energy_gravity() const;  // J, -m g.x
+  double elastic_energy();           // J, Hertz normal springs of current contacts
+  size_t contact_count() const;      // pair + wall contacts with overlap > 0
+  double max_overlap_ratio() const;  // max delta / min(R_i, R_j)
+  size_t pair_list_size() const { return pairs_.size(); }
+  double total_mass() const;
+
+  // Current contacts for observers (thermal): pair index range, partner, overlap. Valid after step().
+  const std::vector<PairEntry>& pairs() const { return pairs_; }
+  const std::vector<double>& pair_overlap() const { return pair_delta_; }
+  const std::vector<double>& pair_normal_force() const { return pair_fn_; }
+  const std::vector<uint32_t>& ghost_owner() const { return ghost_owner_; }
+  // Wall contacts of local particle i: [wall_offset[i], wall_offset[i+1]) into wall_* arrays.
+  const std::vector<uint32_t>& wall_offset() const { return wall_off_; }
+  const std::vector<uint32_t>& wall_element() const { return wall_elem_; }
+  const std::vector<double>& wall_overlap() const { return wall_delta_; }
+  const std::vector<double>& wall_normal_force() const { return wall_fn_; }
+  uint32_t owner(uint32_t j) const { return j < p.n_local ? j : ghost_owner_[j - p.n_local]; }
+
+  // Contact history, exposed for checkpoints: key = (id_a, id_b) or (id, wall element).
+  struct HistoryRecord { int64_t a, b; Vec3 shear, roll; };
+  std::vector<HistoryRecord> pair_history() const;
+  std::vector<HistoryRecord> wall_history() const;
+  // Restart: lay out the lists exactly as the last rebuild did (from pos_at_build, stored order)
+  // and fill their history, so a restarted run continues bit for bit.
+  void restore_lists(const std::vector<HistoryRecord>& pair_h, const std::vector<HistoryRecord>& wall_h);
+  int64_t next_id() const { return next_id_; }
+  void set_next_id(int64_t n) { next_id_ = n; }
+
+  // Refresh ghost copies of per-particle properties after a module changed them (radius, T, compliances).
+  void sync_ghost_properties();
+  // Copies particle positions etc. to ghosts (done each step; public for tests).
+  void update_ghosts();
+  // Rebuilds now: wraps periodic coordinates, removes deleted, sorts, ghosts, lists.
+  void rebuild();
+  // Brute-force contact set (overlapping pairs by owner id) for testing the neighbour list.
+  std::vector<std::pair<int64_t, int64_t>> brute_force_contacts() const;
+  std::vector<std::pair<int64_t, int64_t>> list_contacts() const;
+  double max_radius() const;
+  std::vector<char> removed;  // per local particle: marked for deletion by an outlet
+
+private:
+  template <RollingModel RM, bool VarT> void compute_forces();
+  void dispatch_forces();
+  void integrate_first_half();
+  void integrate_second_half();
+  void check_rebuild();
+  void build_ghosts();
+  void build_pairs();
+  void build_walls();
+  void apply_outlets();
+  void stability_check();
+
+  int n_mat_;
+  int64_t next_id_ = -1;
+  bool forces_valid_ = false;
+  bool do_kick_ = true;
+  bool need_rebuild_ = true;
+  int rebuilds_since_sort_ = 0;
+  double cell_size_ = 0;
+
+  // Ghosts: owner index and image shift
+  std::vector<uint32_t> ghost_owner_;
+  std::vector<Vec3> ghost_shift_;
+
+  // Pair list, its history, and per-pair results of the current step
+  std::vector<PairEntry> pairs_;
+  std::vector<Vec3> pair_shear_, pair_roll_;
+  std::vector<Vec3> pair_F_, pair_Ta_, pair_Tb_;
+  std::vector<double> pair_delta_, pair_fn_;
+  // Per local particle: the pairs it takes part in (CSR); entry = pair index * 2 + (0 if a, 1 if b)
+  std::vector<uint32_t> part_off_, part_pairs_;
+
+  // Wall contact list (sorted by particle), history and results
+  std::vector<uint32_t> wall_off_, wall_elem_;
+  std::vector<Vec3> wall_shear_, wall_roll_;
+  std::vector<double> wall_delta_, wall_fn_;
+  std::vector<char> wall_active_;  // per wall contact: counted this step (after group dedup)
+};
+
+}  // namespace gransol::dem

@@ -1,0 +1,44 @@
+#pragma once
+// Walls: planar convex polygons (rectangles, triangles of an STL mesh) and infinite planes.
+// Each wall element has a material (index into the run's material set) and a group: elements of
+// one group (one STL mesh, one tessellated surface) share edges, and a particle touching a shared
+// edge or vertex gets one contact from the group, not one per element (see dedup in system.cpp).
+#include "vec3.hpp"
+#include <string>
+#include <vector>
+
+namespace gransol::dem {
+
+struct WallElement {
+  std::vector<Vec3> vertices;  // convex, planar, counter-clockwise seen from the normal side (m)
+  Vec3 normal;                 // unit normal; particles live on the +normal side
+  Vec3 origin;                 // a point on the plane (m)
+  bool infinite = false;       // an infinite plane (vertices empty)
+  int material = 0;            // index into the run's material set
+  int group = 0;               // dedup group
+  double temperature_K = 296.15;  // wall temperature used for contact-property lookup (K)
+};
+
+// Where the closest point of an element to a sphere centre lies.
+enum class Feature { Face, Edge, Vertex };
+
+struct ClosestPoint {
+  Vec3 point;
+  double dist;  // distance from the centre to the point (m), >= 0
+  Feature feature;
+};
+
+// Closest point of a planar convex polygon (or infinite plane) to point p. Particles on the back
+// side of a finite element see no contact (one-sided walls), which keeps thin walls from trapping.
+bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out);
+
+WallElement make_plane(const Vec3& origin, const Vec3& normal, int material, int group);
+// A rectangle from its corner and two edge vectors; normal = normalize(e1 x e2).
+WallElement make_rectangle(const Vec3& corner, const Vec3& e1, const Vec3& e2, int material, int group);
+WallElement make_polygon(const std::vector<Vec3>& vertices, int material, int group);
+double element_area(const WallElement& w);
+
+// Reads an ASCII or binary STL file into triangles (scaled by `scale`, e.g. 1e-3 for mm files).
+std::vector<WallElement> read_stl(const std::string& path, double scale, int material, int group);
+
+}  // namespace gransol::dem

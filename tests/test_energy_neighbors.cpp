@@ -1,0 +1,144 @@
+// Conservation and bookkeeping: energy without dissipation, the neighbour list against brute
+// force across rebuilds, bit-identical results for 1 and 2 threads.
+#include "dem_fixture.hpp"
+#include <catch2/catch.hpp>
+#include <omp.h>
+#include <random>
+
+using namespace gransol::test;
+
+namespace {
+// A periodic polydisperse box of n particles at volume fraction phi with random velocities.
+DemSystem random_box(const Mat& m, RollingModel rm, double dt, int n, double phi, double vrms, uint64_t seed,
+                     double L = 0) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  std::normal_distribution<double> N(0, 1);
+  std::vector<double> R(n);
+  double vs = 0;
+  for (auto& r : R) { r = (1.5e-4 + 1.0e-4 * U(rng)); vs += 4.0 / 3.0 * M_PI * r * r * r; }
+  if (L == 0) L = std::cbrt(vs / phi);
+  DemSystem sys = make_system(m, rm, dt);
+  sys.settings.periodic = {true, true, true};
+  sys.settings.box_lo = {0, 0, 0};
+  sys.settings.box_hi = {L, L, L};
+  sys.settings.skin = 0.5e-4;
+  // Lattice start (no initial overlap), then random velocities.
+  const int k = int(std::ceil(std::cbrt(double(n))));
+  const double a = L / k;
+  int c = 0;
+  for (int ix = 0; ix < k && c < n; ++ix)
+    for (int iy = 0; iy < k && c < n; ++iy)
+      for (int iz = 0; iz < k && c < n; ++iz, ++c)
+        add_sphere(sys, m, std::min(R[c], 0.49 * a), {(ix + 0.5) * a, (iy + 0.5) * a, (iz + 0.5) * a},
+                   {vrms * N(rng), vrms * N(rng), vrms * N(rng)});
+  return sys;
+}
+}  // namespace
+
+TEST_CASE("no damping, no friction: total energy drifts < 1e-4 over 1e5 steps", "[conservation]") {
+  Mat m;
+  m.E = 2.52e8;  // softened: the law is unchanged, the box stays dense and collisional
+  m.e = 1.0;
+  m.mu_s = 0;
+  m.mu_r = 0;
+  const double R = 1.5e-4, vrms = 0.1;
+  const double mass = m.rho * 4.0 / 3.0 * M_PI * R * R * R;
+  const double tc = hertz_contact_time(0.5 * mass, 0.5 * R, effective_modulus(m.E, m.nu, m.E, m.nu), 2 * vrms);
+  DemSystem sys = random_box(m, RollingModel::None, tc / 50, 216, 0.45, vrms, 7);
+  sys.step();
+  const double E0 = sys.kinetic_energy() + sys.rotational_energy() + sys.elastic_energy();
+  double worst = 0;
+  size_t max_contacts = 0;
+  for (int s = 0; s < 100000; ++s) {
+    sys.step();
+    if (s % 100 == 0) {
+      const double E = sys.kinetic_energy() + sys.rotational_energy() + sys.elastic_energy();
+      worst = std::max(worst, std::fabs(E - E0) / E0);
+      max_contacts = std::max(max_contacts, sys.contact_count());
+    }
+  }
+  INFO("rebuilds " << sys.rebuilds << ", max contacts " << max_contacts << ", worst drift " << worst);
+  CHECK(max_contacts > 20);  // collisional: many contacts at once
+  CHECK(sys.rebuilds > 10);
+  CHECK(worst < 1e-4);
+}
+
+TEST_CASE("contact set equals brute force at every step across rebuilds", "[neighbors]") {
+  Mat m;
+  m.E = 2.52e8;
+  const double dt = 2e-6;
+  DemSystem sys = random_box(m, RollingModel::CDT, dt, 400, 0.4, 0.3, 11);
+  sys.settings.gravity = {0, 0, -9.81};
+  long mismatches = 0;
+  for (int s = 0; s < 1000; ++s) {
+    sys.step();
+    if (sys.list_contacts() != sys.brute_force_contacts()) ++mismatches;
+  }
+  INFO("rebuilds: " << sys.rebuilds);
+  CHECK(sys.rebuilds >= 5);
+  CHECK(mismatches == 0);
+  CHECK(sys.contact_count() > 0);
+}
+
+TEST_CASE("a 2-thread run equals a 1-thread run bit for bit", "[determinism]") {
+  auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    Mat m;
+    m.E = 2.52e8;
+    DemSystem sys = random_box(m, RollingModel::CDT, 2e-6, 4000, 0.45, 0.3, 5);  // above the serial threshold
+    sys.settings.gravity = {3, 0, -9.81};
+    add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
+    sys.settings.periodic[2] = false;
+    sys.settings.box_lo.z = -0.01;
+    sys.settings.box_hi.z = 0.05;
+    sys.run(1500);
+    return sys;
+  };
+  DemSystem a = run(1), b = run(2);
+  omp_set_num_threads(omp_get_num_procs());
+  REQUIRE(a.p.n_local == b.p.n_local);
+  bool same = true;
+  for (size_t i = 0; i < a.p.n_local; ++i)
+    same = same && a.p.id[i] == b.p.id[i] && a.p.pos[i] == b.p.pos[i] && a.p.vel[i] == b.p.vel[i] &&
+           a.p.omega[i] == b.p.omega[i];
+  CHECK(same);
+  CHECK(a.rebuilds == b.rebuilds);
+}
+
+TEST_CASE("contact history survives list rebuilds", "[neighbors]") {
+  // A sphere resting on a slope below its sliding limit holds still only if its tangential spring
+  // is kept; forcing a rebuild every step must not change that.
+  Mat m;
+  m.E = 2.52e9;
+  m.Ew = 3.6e9;
+  const double R = 2.5e-4, th = std::atan(0.2);
+  const double dt = 0.1 * rayleigh_time(R, m.rho, m.E, m.nu);
+  DemSystem sys = make_system(m, RollingModel::CDT, dt);
+  sys.settings.gravity = {9.81 * std::sin(th), 0, -9.81 * std::cos(th)};
+  add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
+  add_sphere(sys, m, R, {0, 0, R * 0.9999}, {0, 0, 0});
+  for (int s = 0; s < 20000; ++s) { sys.request_rebuild(); sys.step(); }
+  CHECK(std::fabs(sys.p.pos[0].x) < 2.5e-6);
+}
+
+TEST_CASE("periodic images: a pair across the boundary feels the same force as inside", "[neighbors]") {
+  Mat m;
+  m.E = 2.52e8;
+  auto pair_at = [&](double x0) {
+    DemSystem sys = make_system(m, RollingModel::None, 1e-7);
+    sys.settings.periodic = {true, true, true};
+    sys.settings.box_lo = {0, 0, 0};
+    sys.settings.box_hi = {0.01, 0.01, 0.01};
+    const double R = 2e-4;
+    add_sphere(sys, m, R, {x0, 0.005, 0.005}, {0, 0, 0});
+    double x1 = x0 + 1.9 * R;
+    if (x1 >= 0.01) x1 -= 0.01;
+    add_sphere(sys, m, R, {x1, 0.005, 0.005}, {0, 0, 0});
+    sys.step();
+    return sys.p.force[index_of(sys, 0)].x;
+  };
+  const double inside = pair_at(0.004), across = pair_at(0.0099);
+  CHECK(inside < 0);
+  CHECK(across == Approx(inside).epsilon(1e-9));
+}

@@ -1,0 +1,101 @@
+// Insertion: size distribution and volume fraction of a packed region; bad regions refused.
+#include "dem/insertion.hpp"
+#include "dem_fixture.hpp"
+#include <catch2/catch.hpp>
+
+using namespace gransol::test;
+
+static SizeDistribution table3_8_region1() {
+  SizeDistribution d;
+  d.kind = SizeDistribution::Kind::Discrete;
+  d.diameters = {274e-6, 381e-6, 471e-6, 610e-6};  // Table 3.8, region 1
+  d.mass_fractions = {0.006, 0.515, 0.474, 0.005};
+  return d;
+}
+
+TEST_CASE("packing 1e4 particles of Table 3.8 region 1 at phi = 0.6", "[insertion]") {
+  SizeSampler sampler(table3_8_region1());
+  InsertionRegion reg;
+  reg.name = "test";
+  reg.phi = 0.6;
+  // ~1e4 particles: mean particle volume ~ 3.7e-11 m^3
+  reg.lo = {0, 0, 0};
+  reg.hi = {0.0100, 0.0100, 0.0062};
+  std::mt19937_64 rng(3);
+  PackResult pr = pack_region(reg, sampler, nullptr, rng);
+  INFO("particles " << pr.pos.size() << ", sweeps " << pr.iterations << ", residual overlap " << pr.max_overlap_ratio);
+  CHECK(pr.pos.size() > 9000);
+  CHECK(pr.pos.size() < 12000);
+  CHECK(pr.phi_achieved == Approx(0.6).epsilon(0.05));
+  // Solid volume from the actual particles
+  double V = 0;
+  std::vector<double> mass_by_class(4, 0);
+  const auto& d = sampler.distribution().diameters;
+  for (double di : pr.diameter) {
+    const double v = M_PI / 6 * di * di * di;
+    V += v;
+    for (size_t k = 0; k < d.size(); ++k)
+      if (di == d[k]) mass_by_class[k] += v;
+  }
+  const double box = 0.01 * 0.01 * 0.0062;
+  CHECK(V / box == Approx(0.6).epsilon(0.05));
+  const double target[4] = {0.6, 51.5, 47.4, 0.5};
+  for (int k = 0; k < 4; ++k) {
+    INFO("class " << d[k] * 1e6 << " um");
+    CHECK(std::fabs(100 * mass_by_class[k] / V - target[k]) < 1.0);
+  }
+  // Centres inside the box, overlaps relaxed
+  for (auto& x : pr.pos) {
+    CHECK(x.x >= 0);
+    CHECK(x.x <= 0.01);
+  }
+  CHECK(pr.max_overlap_ratio < 2e-3);
+}
+
+TEST_CASE("an insertion region that cannot reach its phi is refused", "[insertion][bad-input]") {
+  SizeSampler sampler(table3_8_region1());
+  InsertionRegion reg;
+  reg.name = "too_dense";
+  reg.phi = 0.7;
+  reg.lo = {0, 0, 0};
+  reg.hi = {0.003, 0.003, 0.003};
+  std::mt19937_64 rng(1);
+  CHECK_THROWS_WITH(pack_region(reg, sampler, nullptr, rng), Catch::Contains("too_dense"));
+  reg.phi = 0.62;
+  reg.all_in = true;
+  reg.hi = {0.0008, 0.003, 0.003};  // thinner than two particles, all_in
+  CHECK_THROWS_WITH(pack_region(reg, sampler, nullptr, rng, 2e-3, 300), Catch::Contains("cannot reach phi"));
+}
+
+TEST_CASE("lognormal d_eff of Table 2.4 has the expected mean", "[insertion]") {
+  SizeDistribution d;
+  d.kind = SizeDistribution::Kind::Lognormal;
+  d.ln_mean = 6.04;
+  d.ln_sigma = 0.14;
+  d.unit = 1e-6;
+  SizeSampler s(d);
+  std::mt19937_64 rng(2);
+  double sum = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) sum += s.draw(rng);
+  // Eq. 2.18: E(d) = exp(phi + omega^2/2) um = 424.0 um
+  CHECK(sum / n == Approx(std::exp(6.04 + 0.5 * 0.14 * 0.14) * 1e-6).epsilon(0.005));
+}
+
+TEST_CASE("top-up insertion adds particles only where the region is below phi", "[insertion]") {
+  Mat m;
+  DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
+  InsertionRegion reg;
+  reg.name = "r";
+  reg.phi = 0.3;
+  reg.lo = {0, 0, 0};
+  reg.hi = {0.004, 0.004, 0.004};
+  reg.compl_n = normal_compliance(m.E, m.nu);
+  reg.compl_t = shear_compliance(m.E, m.nu);
+  SizeSampler sampler(table3_8_region1());
+  std::mt19937_64 rng(5);
+  const size_t n1 = insert_region(sys, reg, sampler, rng);
+  CHECK(n1 > 100);
+  const size_t n2 = insert_region(sys, reg, sampler, rng);  // already full
+  CHECK(n2 <= 1);
+}
