@@ -51,32 +51,40 @@ double SizeSampler::draw(std::mt19937_64& rng) {
 }
 
 namespace {
+// Cell grid for the packing sweeps; per-direction cell widths >= dmax. In a periodic direction the
+// grid spans exactly one period and neighbour cells wrap.
 struct LocalGrid {
   Vec3 lo;
-  double cs;
-  int nx, ny, nz;
+  double w[3] = {1, 1, 1};
+  int n[3] = {1, 1, 1};
+  bool wrap[3] = {false, false, false};
   std::vector<std::vector<uint32_t>> cells;
-  void build(const Vec3& l, const Vec3& h, double c, const std::vector<Vec3>& pts) {
+  int coord(const Vec3& x, int d) const { return std::clamp(int((x[d] - lo[d]) / w[d]), 0, n[d] - 1); }
+  void build(const Vec3& l, const Vec3& h, double dmax, const bool wr[3], const std::vector<Vec3>& pts) {
     lo = l;
-    cs = c;
-    nx = std::max(1, int((h.x - l.x) / c) + 1);
-    ny = std::max(1, int((h.y - l.y) / c) + 1);
-    nz = std::max(1, int((h.z - l.z) / c) + 1);
-    cells.assign(size_t(nx) * ny * nz, {});
-    for (size_t i = 0; i < pts.size(); ++i) cells[index(pts[i])].push_back(uint32_t(i));
-  }
-  int clampi(int v, int n) const { return std::clamp(v, 0, n - 1); }
-  size_t index(const Vec3& x) const {
-    return (size_t(clampi(int((x.z - lo.z) / cs), nz)) * ny + clampi(int((x.y - lo.y) / cs), ny)) * nx +
-           clampi(int((x.x - lo.x) / cs), nx);
+    for (int d = 0; d < 3; ++d) {
+      wrap[d] = wr[d];
+      n[d] = std::max(1, int((h[d] - l[d]) / dmax));
+      w[d] = (h[d] - l[d]) / n[d];
+    }
+    cells.assign(size_t(n[0]) * n[1] * n[2], {});
+    for (size_t i = 0; i < pts.size(); ++i)
+      cells[(size_t(coord(pts[i], 2)) * n[1] + coord(pts[i], 1)) * n[0] + coord(pts[i], 0)].push_back(uint32_t(i));
   }
   template <class F> void neighbours(const Vec3& x, F&& f) const {
-    const int ix = clampi(int((x.x - lo.x) / cs), nx), iy = clampi(int((x.y - lo.y) / cs), ny),
-              iz = clampi(int((x.z - lo.z) / cs), nz);
-    for (int z = std::max(0, iz - 1); z <= std::min(nz - 1, iz + 1); ++z)
-      for (int y = std::max(0, iy - 1); y <= std::min(ny - 1, iy + 1); ++y)
-        for (int xx = std::max(0, ix - 1); xx <= std::min(nx - 1, ix + 1); ++xx)
-          for (uint32_t j : cells[(size_t(z) * ny + y) * nx + xx]) f(j);
+    int a[3], b[3];
+    for (int d = 0; d < 3; ++d) {
+      const int c = coord(x, d);
+      if (wrap[d] && n[d] >= 3) { a[d] = c - 1; b[d] = c + 1; }
+      else if (wrap[d]) { a[d] = 0; b[d] = n[d] - 1; }
+      else { a[d] = std::max(0, c - 1); b[d] = std::min(n[d] - 1, c + 1); }
+    }
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int xx = a[0]; xx <= b[0]; ++xx) {
+          const int cx = (xx + n[0]) % n[0], cy = (y + n[1]) % n[1], cz = (z + n[2]) % n[2];
+          for (uint32_t j : cells[(size_t(cz) * n[1] + cy) * n[0] + cx]) f(j);
+        }
   }
 };
 }  // namespace
@@ -84,6 +92,21 @@ struct LocalGrid {
 PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const DemSystem* sys, std::mt19937_64& rng,
                        double tol, int max_iter) {
   PackResult res;
+  // A region spanning a whole periodic direction of the system is packed periodically in it.
+  bool wrap[3] = {false, false, false};
+  double period[3] = {0, 0, 0};
+  if (sys)
+    for (int d = 0; d < 3; ++d)
+      if (sys->settings.periodic[d] && std::fabs(reg.lo[d] - sys->settings.box_lo[d]) < 1e-12 &&
+          std::fabs(reg.hi[d] - sys->settings.box_hi[d]) < 1e-12) {
+        wrap[d] = true;
+        period[d] = reg.hi[d] - reg.lo[d];
+      }
+  auto min_image = [&](Vec3 dv) {
+    for (int d = 0; d < 3; ++d)
+      if (wrap[d]) dv[d] -= period[d] * std::round(dv[d] / period[d]);
+    return dv;
+  };
   const Vec3 L = reg.hi - reg.lo;
   if (!(L.x > 0 && L.y > 0 && L.z > 0)) throw std::invalid_argument("insertion region '" + reg.name + "' has zero volume");
   if (!(reg.phi > 0 && reg.phi <= 0.64))
@@ -127,6 +150,10 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
   std::vector<Vec3> x(n);
   auto clamp_in = [&](Vec3& c, double r) {
     for (int d = 0; d < 3; ++d) {
+      if (wrap[d]) {
+        c[d] = reg.lo[d] + std::fmod(std::fmod(c[d] - reg.lo[d], period[d]) + period[d], period[d]);
+        continue;
+      }
       const double a = reg.all_in ? clo[d] + r : clo[d], b = reg.all_in ? chi[d] - r : chi[d];
       c[d] = a <= b ? std::clamp(c[d], a, b) : 0.5 * (clo[d] + chi[d]);
     }
@@ -137,20 +164,23 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
   }
   // Fixed particles' grid, once.
   LocalGrid fgrid;
-  const Vec3 pad{dmax, dmax, dmax};
-  fgrid.build(reg.lo - pad, reg.hi + pad, dmax, fx);
+  Vec3 pad{dmax, dmax, dmax};
+  for (int d = 0; d < 3; ++d)
+    if (wrap[d]) pad[d] = 0;
+  auto build_grid = [&](LocalGrid& g, const std::vector<Vec3>& pts) { g.build(reg.lo - pad, reg.hi + pad, dmax, wrap, pts); };
+  build_grid(fgrid, fx);
   std::vector<Vec3> disp(n);
   LocalGrid grid;
   double worst = INFINITY;
   int it = 0;
   for (; it < max_iter; ++it) {
-    grid.build(reg.lo - pad, reg.hi + pad, dmax, x);
+    build_grid(grid, x);
     worst = 0;
     for (size_t i = 0; i < n; ++i) {
       Vec3 dsum{0, 0, 0};
       grid.neighbours(x[i], [&](uint32_t j) {
         if (j == i) return;
-        Vec3 dv = x[i] - x[j];
+        Vec3 dv = min_image(x[i] - x[j]);
         double r2 = norm2(dv), rs = rad[i] + rad[j];
         if (r2 >= rs * rs) return;
         double r = std::sqrt(r2);
@@ -160,7 +190,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
         dsum += dv * (0.5 * ov / r);
       });
       fgrid.neighbours(x[i], [&](uint32_t j) {
-        Vec3 dv = x[i] - fx[j];
+        Vec3 dv = min_image(x[i] - fx[j]);
         double r2 = norm2(dv), rs = rad[i] + fr[j];
         if (r2 >= rs * rs) return;
         double r = std::sqrt(r2);

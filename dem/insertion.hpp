@@ -3,6 +3,7 @@
 #include "system.hpp"
 #include <cstdint>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 namespace gransol::dem {
@@ -28,6 +29,13 @@ public:
   double draw(std::mt19937_64& rng);
   const SizeDistribution& distribution() const { return dist_; }
   const std::vector<double>& delivered_volume() const { return delivered_; }
+  // For checkpoints: delivered volume per class, then the total.
+  std::vector<double> state() const { auto s = delivered_; s.push_back(total_); return s; }
+  void set_state(const std::vector<double>& s) {
+    if (s.size() != delivered_.size() + 1) throw std::runtime_error("size-sampler state does not match the case");
+    delivered_.assign(s.begin(), s.end() - 1);
+    total_ = s.back();
+  }
 private:
   SizeDistribution dist_;
   std::vector<double> delivered_;  // m^3 per class

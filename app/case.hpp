@@ -1,0 +1,78 @@
+#pragma once
+// A case: one TOML file (plus --set overrides) resolved into everything a run needs, checked in
+// full before any step runs. Keys carry their SI unit in their name (_m, _s, _K, _Pa, _kg_m3).
+#include "checked_toml.hpp"
+#include "dem/insertion.hpp"
+#include "dem/system.hpp"
+#include "materials/library.hpp"
+#include <map>
+#include <string>
+#include <vector>
+
+namespace gransol::app {
+
+struct RunSpec {
+  std::string name = "run";
+  double duration_s = 0.1;
+  double dt_s = 1e-6;
+  uint64_t seed = 1;
+  double dt_max_rayleigh_fraction = 0.25;  // refuse dt above this fraction of the Rayleigh time
+  bool force_dt = false;
+};
+
+struct OutputSpec {
+  double snapshot_interval_s = 0;    // 0: none
+  double timeseries_interval_s = 1e-3;
+  double checkpoint_interval_s = 0;  // 0: none (a final checkpoint is still written)
+  double progress_interval_s = 10;   // wall-clock seconds
+};
+
+struct InsertSpec {
+  dem::InsertionRegion region;
+  dem::SizeDistribution dist;
+  std::string material;
+};
+
+// Thermal settings read here so that the whole case is checked at once; used by coupling/.
+struct ThermalSpec {
+  bool enabled = false;
+  std::map<std::string, double> num;       // validated numeric settings (see case.cpp for the list)
+  std::map<std::string, std::string> str;  // validated string settings
+  std::map<std::string, bool> flag;
+  std::vector<std::map<std::string, double>> wall_bc;  // per wall
+  std::vector<std::string> wall_bc_kind;               // adiabatic | temperature | flux
+};
+
+struct Case {
+  std::string file, text;  // the resolved case text (after --set), kept in every output file
+  RunSpec run;
+  OutputSpec output;
+  dem::DemSettings dem;
+  materials::MaterialLibrary lib;
+  materials::Interp interp = materials::Interp::Linear;
+  materials::OutOfRange out_of_range = materials::OutOfRange::Clamp;
+  double temperature_K = 296.15;  // temperature of the fixed-temperature properties
+  double E_scale = 1.0;           // all Young's moduli multiplied by this (quick variants)
+  std::vector<std::string> material_names;  // index -> library name
+  std::vector<dem::WallElement> walls;
+  std::vector<std::string> wall_names;
+  std::vector<InsertSpec> inserts;
+  std::vector<dem::OutletPlane> outlets;
+  ThermalSpec thermal;
+  int material_index(const std::string& name);
+};
+
+// Reads and checks a case. overrides: "section.key=value" (TOML literal value).
+Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
+Case load_case_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides = {});
+
+// Builds the DEM system of a case (materials resolved at the case temperature), without inserting.
+dem::DemSystem build_system(Case& c);
+// Compliance pair (1-nu^2)/E, 2(2-nu)(1+nu)/E of a material at T with the case's E scale.
+std::pair<double, double> compliances(const Case& c, const std::string& material, double T_K);
+// Smallest Rayleigh time over the particle materials and sizes of the case (s).
+double case_rayleigh_time(const Case& c);
+// Particle count of the first fill (estimate from the insertion volumes and phi).
+double estimate_particles(const Case& c);
+
+}  // namespace gransol::app

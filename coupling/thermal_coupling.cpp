@@ -1,0 +1,3 @@
+#include "app/simulation.hpp"
+namespace gransol::app { class Simulation; }
+int attach_thermal(gransol::app::Simulation&) { return 0; }

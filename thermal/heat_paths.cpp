@@ -1,0 +1,2 @@
+// placeholder until the thermal module lands
+namespace gransol::thermal { int heat_paths_placeholder = 0; }
