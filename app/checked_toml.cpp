@@ -66,8 +66,16 @@ double Section::num(const std::string& k, double def, double lo, double hi, bool
   }
   return x;
 }
+// A required key is missing: if the table holds a near miss, report that key as misspelt.
+static void missing(const Section& s, const std::string& k) {
+  for (auto& present : s.keys())
+    if (present != k && levenshtein(present, k) <= 2)
+      throw CaseError(s.where(present) + ": unknown key (did you mean '" + k + "'?)");
+  throw CaseError(s.where(k) + ": required key is missing");
+}
+
 double Section::num_req(const std::string& k, double lo, double hi, bool lo_open) {
-  if (!has(k)) throw CaseError(where(k) + ": required key is missing");
+  if (!has(k)) missing(*this, k);
   return num(k, 0, lo, hi, lo_open);
 }
 long Section::integer(const std::string& k, long def, long lo, long hi) {
@@ -105,7 +113,7 @@ std::string Section::str(const std::string& k, const std::string& def, const std
   return s;
 }
 std::string Section::str_req(const std::string& k) {
-  if (!has(k)) throw CaseError(where(k) + ": required key is missing");
+  if (!has(k)) missing(*this, k);
   return str(k, "");
 }
 std::vector<double> Section::nums(const std::string& k) {
@@ -124,7 +132,7 @@ std::vector<double> Section::nums(const std::string& k) {
 std::vector<double> Section::vec(const std::string& k, size_t n, const std::vector<double>& def) {
   known_.push_back(k);
   if (!has(k)) {
-    if (def.empty()) throw CaseError(where(k) + ": required key is missing");
+    if (def.empty()) missing(*this, k);
     return def;
   }
   auto v = nums(k);
@@ -158,7 +166,7 @@ std::vector<bool> Section::bools(const std::string& k, size_t n, const std::vect
 }
 Section Section::sub(const std::string& k) {
   known_.push_back(k);
-  if (!has(k)) throw CaseError(where(k) + ": required table is missing");
+  if (!has(k)) missing(*this, k);
   const auto& v = get(k);
   if (!v.is_table()) throw CaseError(where(k) + ": expected a table");
   return Section(v, path_.empty() ? k : path_ + "." + k, file_);

@@ -258,9 +258,9 @@ void Simulation::write_checkpoint(const std::string& path) {
   hist("wall_history", sys_->wall_history());
   // Outlet events
   {
-    std::vector<double> t, m; std::vector<int64_t> id; std::vector<int32_t> o; std::vector<Vec3> x, v;
-    for (auto& e : sys_->outlet_events) { t.push_back(e.t); m.push_back(e.mass); id.push_back(e.id); o.push_back(e.outlet); x.push_back(e.pos); v.push_back(e.vel); }
-    f.write("outlet/t", t); f.write("outlet/mass", m); f.write("outlet/id", id); f.write("outlet/outlet", o);
+    std::vector<double> t, m, T; std::vector<int64_t> id; std::vector<int32_t> o; std::vector<Vec3> x, v;
+    for (auto& e : sys_->outlet_events) { t.push_back(e.t); m.push_back(e.mass); T.push_back(e.temperature); id.push_back(e.id); o.push_back(e.outlet); x.push_back(e.pos); v.push_back(e.vel); }
+    f.write("outlet/t", t); f.write("outlet/mass", m); f.write("outlet/temperature", T); f.write("outlet/id", id); f.write("outlet/outlet", o);
     f.write("outlet/pos", x); f.write("outlet/vel", v);
   }
   // Insertion schedules: RNG state, size-sampler state, next time, counters.
@@ -356,12 +356,12 @@ void Simulation::read_checkpoint(const std::string& path) {
   sys_->set_next_id(int64_t(f.read_attr_double("next_id")));
   sys_->restore_lists(hist("pair_history"), hist("wall_history"));
   {
-    auto t = f.read_doubles("outlet/t"), m = f.read_doubles("outlet/mass");
+    auto t = f.read_doubles("outlet/t"), m = f.read_doubles("outlet/mass"), T = f.read_doubles("outlet/temperature");
     auto id = f.read_int64("outlet/id");
     auto o = f.read_int32("outlet/outlet");
     auto x = f.read_vec3("outlet/pos"), v = f.read_vec3("outlet/vel");
     sys_->outlet_events.clear();
-    for (size_t i = 0; i < t.size(); ++i) sys_->outlet_events.push_back({t[i], id[i], m[i], x[i], v[i], o[i]});
+    for (size_t i = 0; i < t.size(); ++i) sys_->outlet_events.push_back({t[i], id[i], m[i], x[i], v[i], o[i], T[i]});
   }
   for (size_t k = 0; k < inserts_.size(); ++k) {
     const std::string g = "insert/" + std::to_string(k);
@@ -438,10 +438,10 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
   // Mass-out events (the mass-out curve of Eq. 3.11)
   {
     std::ostringstream csv;
-    csv << "t_s,id,mass_kg,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,outlet\n";
+    csv << "t_s,id,mass_kg,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,outlet,temperature_K\n";
     for (auto& e : sys_->outlet_events)
       csv << num(e.t) << "," << e.id << "," << num(e.mass) << "," << num(e.pos.x) << "," << num(e.pos.y) << "," << num(e.pos.z)
-          << "," << num(e.vel.x) << "," << num(e.vel.y) << "," << num(e.vel.z) << "," << e.outlet << "\n";
+          << "," << num(e.vel.x) << "," << num(e.vel.y) << "," << num(e.vel.z) << "," << e.outlet << "," << num(e.temperature) << "\n";
     write_atomic(d + "/mass_out.csv", csv.str());
   }
   write_walls_vtk(d + "/walls.vtk", sys_->walls, case_.dem.box_lo, case_.dem.box_hi);

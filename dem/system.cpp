@@ -642,7 +642,7 @@ void DemSystem::apply_outlets() {
       if (dot(p.pos[i] - outlets[o].origin, outlets[o].normal) > 0) {
         removed[i] = 1;
         any = true;
-        outlet_events.push_back({time, p.id[i], p.mass[i], p.pos[i], p.vel[i], int(o)});
+        outlet_events.push_back({time, p.id[i], p.mass[i], p.pos[i], p.vel[i], int(o), p.temperature[i]});
         break;
       }
   }

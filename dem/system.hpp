@@ -55,6 +55,7 @@ struct OutletEvent {
   double mass;  // kg
   Vec3 pos, vel;
   int outlet;
+  double temperature = 0;  // K, the particle's material temperature when it left
 };
 
 // One pair of the neighbour list. a is local; b is local or ghost.
@@ -118,6 +119,7 @@ public:
   const std::vector<uint32_t>& wall_element() const { return wall_elem_; }
   const std::vector<double>& wall_overlap() const { return wall_delta_; }
   const std::vector<double>& wall_normal_force() const { return wall_fn_; }
+  const std::vector<uint32_t>& particle_pair_offsets() const { return part_off_; }
   uint32_t owner(uint32_t j) const { return j < p.n_local ? j : ghost_owner_[j - p.n_local]; }
 
   // Contact history, exposed for checkpoints: key = (id_a, id_b) or (id, wall element).

@@ -1,0 +1,224 @@
+// Case files, run driver, checkpoints and the thermal coupling through the public case interface.
+#include "app/case.hpp"
+#include "app/simulation.hpp"
+#include "coupling/thermal_coupling.hpp"
+#include "io/hdf5_io.hpp"
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+using namespace gransol;
+using namespace gransol::app;
+namespace fs = std::filesystem;
+
+namespace {
+// A small heated-bed case: a box of Carbobead CP on an alumina floor, E scaled down 1000x.
+std::string bed_case(double T_particles_K, const std::string& thermal) {
+  std::ostringstream s;
+  s << R"([run]
+name = "bed"
+duration_s = 0.02
+dt_s = 5e-7
+seed = 3
+[output]
+timeseries_interval_s = 0.005
+[materials]
+temperature_K = )" << T_particles_K << R"(
+E_scale = 1e-3
+[contact]
+rolling = "cdt"
+skin_m = 1e-4
+[domain]
+lo_m = [0.0, 0.0, -0.001]
+hi_m = [0.004, 0.004, 0.02]
+periodic = [true, true, false]
+incline_deg = 0.0
+[[wall]]
+type = "plane"
+material = "alumina_board"
+origin_m = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+temperature_K = 296.15
+thermal_bc = "temperature"
+[[insert]]
+lo_m = [0.0, 0.0, 0.0003]
+hi_m = [0.004, 0.004, 0.0025]
+phi = 0.5
+material = "carbobead_cp"
+distribution = "table3_8_region1"
+temperature_K = )" << T_particles_K << "\n" << thermal;
+  return s.str();
+}
+
+struct Bed {
+  Case c;
+  std::unique_ptr<dem::DemSystem> sys;
+  std::unique_ptr<coupling::ThermalCoupling> tc;
+  explicit Bed(const std::string& text) : c(load_case_text(text, "bed.toml")) {
+    sys = std::make_unique<dem::DemSystem>(build_system(c));
+    std::mt19937_64 rng(7);
+    dem::SizeSampler s(c.inserts[0].dist);
+    dem::insert_region(*sys, c.inserts[0].region, s, rng);
+    if (c.thermal.enabled) {
+      tc = std::make_unique<coupling::ThermalCoupling>(c, coupling::options_from_case(c), *sys);
+      auto* m = tc.get();
+      sys->post_step.push_back([m](dem::DemSystem& d) { m->after_step(d); });
+    }
+  }
+};
+
+std::string error_of(const std::string& text) {
+  try { load_case_text(text, "bad.toml"); } catch (const std::exception& e) { return e.what(); }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("hot bed on a cold floor: the bottom layer cools and its contacts' friction follows", "[coupling]") {
+  Bed b(bed_case(1073.15, "[thermal]\ncoupling_interval_steps = 20\nconvection = false\nradiation_surroundings = false\n"));
+  b.sys->run(60000);  // 0.03 s
+  auto& p = b.sys->p;
+  double Tb = 0, Tt = 0;
+  int nb = 0, nt = 0;
+  for (size_t i = 0; i < p.n_local; ++i) {
+    if (p.pos[i].z < 1.2 * p.radius[i]) { Tb += p.temperature[i]; ++nb; }
+    else if (p.pos[i].z > 1.2e-3) { Tt += p.temperature[i]; ++nt; }
+  }
+  Tb /= nb;
+  Tt /= nt;
+  INFO("bottom " << Tb << " K (" << nb << "), top " << Tt << " K (" << nt << ")");
+  CHECK(nb > 10);
+  CHECK(Tb < Tt - 10);
+  CHECK(Tt > 1070);
+  // Contact friction at the contacts' own temperatures
+  const int cp = b.c.material_index("carbobead_cp");
+  const auto& tab = b.sys->pair(cp, cp);
+  REQUIRE(tab.temperature_dependent);
+  CHECK(tab.mu_s_T(Tt) == Approx(0.797).margin(0.01));
+  CHECK(tab.mu_s_T(Tt) - tab.mu_s_T(Tb) > 0.01);
+  // Heat left through the floor, and the books close
+  CHECK(b.tc->energy_by_path()[thermal::kWallSolid] + b.tc->energy_by_path()[thermal::kWallGasGap] < 0);
+  CHECK(b.tc->closure_error(*b.sys) < 1e-6);
+  // Radii followed temperature (thermal expansion, mass kept)
+  double rmax = 0;
+  for (size_t i = 0; i < p.n_local; ++i) rmax = std::max(rmax, p.radius[i]);
+  CHECK(rmax > 0.5 * 610e-6 * (1 + 2.34e-6 * 700));
+}
+
+TEST_CASE("one-way heat transfer leaves the flow bit for bit as the fixed-temperature run", "[coupling][determinism]") {
+  Bed fixed(bed_case(1073.15, ""));
+  Bed oneway(bed_case(1073.15, "[thermal]\ncoupling = \"one_way\"\ncoupling_interval_steps = 10\n"));
+  fixed.sys->run(4000);
+  oneway.sys->run(4000);
+  REQUIRE(fixed.sys->p.n_local == oneway.sys->p.n_local);
+  bool same = true, T_changed = false;
+  for (size_t i = 0; i < fixed.sys->p.n_local; ++i) {
+    same = same && fixed.sys->p.pos[i] == oneway.sys->p.pos[i] && fixed.sys->p.vel[i] == oneway.sys->p.vel[i];
+    T_changed = T_changed || oneway.sys->p.temperature[i] != 1073.15;
+  }
+  CHECK(same);
+  CHECK(T_changed);
+}
+
+TEST_CASE("restart from a checkpoint equals the uninterrupted run bit for bit", "[outputs][restart]") {
+  const fs::path base = fs::temp_directory_path() / ("gransol_restart_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  const std::string text = bed_case(296.15, "") + "";
+  std::vector<std::string> sets = {"output.checkpoint_interval_s=0.012", "run.duration_s=0.02"};
+  {
+    RunOptions o;
+    o.out_dir = (base / "a").string();
+    o.quiet = true;
+    Simulation a(load_case_text(text, "bed.toml", sets), o);
+    REQUIRE(a.run() == 0);
+  }
+  {
+    RunOptions o;
+    o.out_dir = (base / "b").string();
+    o.quiet = true;
+    o.restart = (base / "a/checkpoints/checkpoint.h5").string();
+    Simulation b(load_case_text(text, "bed.toml", sets), o);
+    REQUIRE(b.run() == 0);
+  }
+  auto fa = io::H5File::open_read((base / "a/checkpoints/final.h5").string());
+  auto fb = io::H5File::open_read((base / "b/checkpoints/final.h5").string());
+  CHECK(fa.read_attr_double("step") == fb.read_attr_double("step"));
+  CHECK(fa.read_int64("id") == fb.read_int64("id"));
+  const auto xa = fa.read_vec3("position"), xb = fb.read_vec3("position");
+  const auto va = fa.read_vec3("velocity"), vb = fb.read_vec3("velocity");
+  REQUIRE(xa.size() == xb.size());
+  bool same = true;
+  for (size_t i = 0; i < xa.size(); ++i) same = same && xa[i] == xb[i] && va[i] == vb[i];
+  CHECK(same);
+  // Time series of the restarted run holds the whole history
+  std::ifstream ta(base / "a/timeseries.csv"), tb(base / "b/timeseries.csv");
+  std::string sa((std::istreambuf_iterator<char>(ta)), {}), sb((std::istreambuf_iterator<char>(tb)), {});
+  CHECK(sa == sb);
+  // A directory that already holds a run is refused without --overwrite
+  RunOptions o;
+  o.out_dir = (base / "a").string();
+  o.quiet = true;
+  Simulation again(load_case_text(text, "bed.toml", sets), o);
+  CHECK_THROWS_WITH(again.run(), Catch::Contains("already holds a run"));
+  fs::remove_all(base);
+}
+
+TEST_CASE("snapshots, XDMF and checkpoint round trip", "[outputs]") {
+  const fs::path base = fs::temp_directory_path() / ("gransol_out_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  RunOptions o;
+  o.out_dir = base.string();
+  o.quiet = true;
+  Simulation s(load_case_text(bed_case(296.15, ""), "bed.toml", {"output.snapshot_interval_s=0.005", "run.duration_s=0.01"}), o);
+  REQUIRE(s.run() == 0);
+  // XDMF names the datasets that exist in the snapshot files
+  std::ifstream x(base / "particles.xdmf");
+  std::string xs((std::istreambuf_iterator<char>(x)), {});
+  CHECK(xs.find("snapshots/snap_000000.h5:/position") != std::string::npos);
+  auto f = io::H5File::open_read((base / "snapshots/snap_000000.h5").string());
+  for (const char* ds : {"position", "velocity", "angular_velocity", "radius", "mass", "id", "type", "temperature"})
+    CHECK(f.exists(ds));
+  CHECK(xs.find("snap_000002.h5") != std::string::npos);
+  // Checkpoint written and read back equal bit for bit
+  const std::string c1 = (base / "c1.h5").string();
+  s.write_checkpoint(c1);
+  Simulation s2(load_case_text(bed_case(296.15, ""), "bed.toml"), o);
+  s2.read_checkpoint(c1);
+  const size_t n = s.system().p.n_local;
+  REQUIRE(s2.system().p.n_local == n);
+  bool same = true;
+  for (size_t i = 0; i < n; ++i)
+    same = same && s2.system().p.pos[i] == s.system().p.pos[i] && s2.system().p.omega[i] == s.system().p.omega[i] &&
+           s2.system().p.id[i] == s.system().p.id[i];
+  CHECK(same);
+  CHECK(fs::exists(base / "summary.json"));
+  CHECK(fs::exists(base / "walls.vtk"));
+  fs::remove_all(base);
+}
+
+TEST_CASE("bad case input is refused naming key, file and line", "[bad-input]") {
+  using Catch::Contains;
+  const std::string ok = bed_case(296.15, "");
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = ok;
+    auto p = s.find(from);
+    REQUIRE(p != std::string::npos);
+    return s.replace(p, from.size(), to);
+  };
+  CHECK_THAT(error_of(with("skin_m = 1e-4", "skinn_m = 1e-4")), Contains("bad.toml:13") && Contains("did you mean 'skin_m'"));
+  CHECK_THAT(error_of(with("rolling = \"cdt\"", "rolling = \"cdtt\"")), Contains("contact.rolling") && Contains("did you mean 'cdt'"));
+  CHECK_THAT(error_of(with("phi = 0.5", "phi = 0.7")), Contains("insert[0].phi") && Contains("outside"));
+  CHECK_THAT(error_of(with("dt_s = 5e-7", "dt_s = 5e-6")), Contains("run.dt_s") && Contains("Rayleigh"));
+  CHECK_THAT(error_of(with("dt_s = 5e-7", "dt_s = -5e-7")), Contains("run.dt_s"));
+  CHECK_THAT(error_of(with("material = \"carbobead_cp\"", "material = \"bauxite\"")), Contains("insert[0].material") && Contains("unknown material"));
+  CHECK_THAT(error_of(ok + "[thermal]\ncoupling_interval_steps = 2.5\n"), Contains("thermal.coupling_interval_steps") && Contains("integer"));
+  CHECK_THAT(error_of(ok + "[thermal]\nconductivity_W_mK = -1.0\n"), Contains("thermal.conductivity_W_mK"));
+  CHECK_THAT(error_of(ok + "[thermal]\nemissivity = 1.5\n"), Contains("thermal.emissivity"));
+  CHECK_THAT(error_of(ok + "[thermal]\nambient_T_K = 0.0\n"), Contains("thermal.ambient_T_K"));
+  CHECK_THAT(error_of(with("E_scale = 1e-3", "E_scale = 1e-3\n[materials.define.x]\nE_Pa = 1e9\nnu = 0.5\n")), Contains("nu"));
+  CHECK_THAT(error_of(with("E_scale = 1e-3", "E_scale = 1e-3\n[materials.pair.\"carbobead_cp:alumina_board\"]\ne = 1.3\nmu_s = 0.5\nmu_r = 0.1\n")),
+             Contains("pair") && Contains("e"));
+  CHECK_THAT(error_of(with("type = \"plane\"", "type = \"rectangle\"\ncorner_m = [0.0, 0.0, 0.0]\nedge1_m = [0.0, 0.0, 0.0]\nedge2_m = [0.0, 0.01, 0.0]")),
+             Contains("wall[0]") && Contains("zero area"));
+  CHECK_THAT(error_of(with("hi_m = [0.004, 0.004, 0.0025]", "hi_m = [0.004, 0.004, 0.0003]")), Contains("zero volume"));
+  CHECK_THAT(error_of(with("material = \"alumina_board\"", "material = \"carbobead_cp_rt\"")), Contains("not defined"));
+}
