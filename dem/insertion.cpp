@@ -158,10 +158,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
       c[d] = a <= b ? std::clamp(c[d], a, b) : 0.5 * (clo[d] + chi[d]);
     }
   };
-  for (size_t i = 0; i < n; ++i) {
-    for (int d = 0; d < 3; ++d) x[i][d] = reg.lo[d] + U(rng) * L[d];
-    clamp_in(x[i], rad[i]);
-  }
+
   // Fixed particles' grid, once.
   LocalGrid fgrid;
   Vec3 pad{dmax, dmax, dmax};
@@ -169,6 +166,40 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
     if (wrap[d]) pad[d] = 0;
   auto build_grid = [&](LocalGrid& g, const std::vector<Vec3>& pts) { g.build(reg.lo - pad, reg.hi + pad, dmax, wrap, pts); };
   build_grid(fgrid, fx);
+  // Initial centres: best of 24 random candidates against the fixed particles and those already
+  // placed (least total overlap), so relaxation starts from small overlaps even in a half-full box.
+  {
+    LocalGrid placed;
+    std::vector<Vec3> none;
+    build_grid(placed, none);
+    auto overlap_at = [&](const Vec3& c, double r, size_t upto) {
+      double ov = 0;
+      fgrid.neighbours(c, [&](uint32_t j) {
+        const double d = norm(min_image(c - fx[j])), s2 = r + fr[j];
+        if (d < s2) ov += s2 - d;
+      });
+      placed.neighbours(c, [&](uint32_t j) {
+        if (j >= upto) return;
+        const double d = norm(min_image(c - x[j])), s2 = r + rad[j];
+        if (d < s2) ov += s2 - d;
+      });
+      return ov;
+    };
+    for (size_t i = 0; i < n; ++i) {
+      Vec3 best;
+      double best_ov = INFINITY;
+      for (int k = 0; k < 24 && best_ov > 0; ++k) {
+        Vec3 c;
+        for (int d = 0; d < 3; ++d) c[d] = reg.lo[d] + U(rng) * L[d];
+        clamp_in(c, rad[i]);
+        const double ov = overlap_at(c, rad[i], i);
+        if (ov < best_ov) { best_ov = ov; best = c; }
+      }
+      x[i] = best;
+      placed.cells[(size_t(placed.coord(best, 2)) * placed.n[1] + placed.coord(best, 1)) * placed.n[0] + placed.coord(best, 0)]
+          .push_back(uint32_t(i));
+    }
+  }
   std::vector<Vec3> disp(n);
   LocalGrid grid;
   double worst = INFINITY;
@@ -210,6 +241,38 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
   }
   res.iterations = it;
   res.max_overlap_ratio = worst;
+  if (worst >= tol && reg.period > 0) {
+    // A top-up into a region the flow already crowds: keep the particles that fit, drop the rest
+    // (LIGGGHTS likewise inserts fewer than asked and warns). The achieved phi is reported.
+    std::vector<double> ovmax(n, 0.0);
+    grid.build(reg.lo - pad, reg.hi + pad, dmax, wrap, x);
+    for (size_t i = 0; i < n; ++i) {
+      grid.neighbours(x[i], [&](uint32_t j) {
+        if (j == i) return;
+        const double d = norm(min_image(x[i] - x[j]));
+        if (d < rad[i] + rad[j]) ovmax[i] = std::max(ovmax[i], (rad[i] + rad[j] - d) / std::min(rad[i], rad[j]));
+      });
+      fgrid.neighbours(x[i], [&](uint32_t j) {
+        const double d = norm(min_image(x[i] - fx[j]));
+        if (d < rad[i] + fr[j]) ovmax[i] = std::max(ovmax[i], (rad[i] + fr[j] - d) / std::min(rad[i], fr[j]));
+      });
+    }
+    std::vector<Vec3> kx;
+    std::vector<double> kr;
+    double dropped = 0;
+    // Drop every particle in an overlap above tol (both partners of a new-new overlap go: safe side).
+    for (size_t i = 0; i < n; ++i) {
+      if (ovmax[i] < tol) { kx.push_back(x[i]); kr.push_back(rad[i]); }
+      else dropped += 4.0 / 3.0 * M_PI * rad[i] * rad[i] * rad[i];
+    }
+    res.phi_achieved -= dropped / V;
+    res.iterations = it;
+    res.max_overlap_ratio = 0;
+    for (size_t i = 0; i < n; ++i) if (ovmax[i] < tol) res.max_overlap_ratio = std::max(res.max_overlap_ratio, ovmax[i]);
+    res.pos = std::move(kx);
+    for (double r : kr) res.diameter.push_back(2 * r);
+    return res;
+  }
   if (worst >= tol) {
     std::ostringstream os;
     os << "insertion region '" << reg.name << "' cannot reach phi = " << reg.phi << ": overlaps stay at "

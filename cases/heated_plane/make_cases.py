@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Writes the heated-plane coupled cases (the thesis's future work, section 4.2) in quick form.
+
+Quick geometry (every reduction listed; docs/cases/heated_plane.md): a 5 mm periodic strip across
+the width of the Chapter 3 plane (no side wall), a 80 mm long alumina plane at 27.3 degrees (plane
+frame: x down the slope, z normal), a resin back wall at x = 0, particles of the Table 3.8 region-1
+mix topped up every 20 ms in a 10 mm inlet box at phi = 0.5 with 0.1 m/s, an outlet at x = 80 mm,
+E / 1000 (Table 2.3: ~1% on the mean velocity), 0.3 s of flow. Full form: the Chapter 3 geometry
+of cases/incline_hightemp with the same [thermal] tables (see docs for its cost).
+Variants: coupling = two_way | one_way | off (the fixed-temperature run).
+"""
+import os
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+CASES = {
+    # name: (particle T K, floor bc lines, thermal extra lines)
+    "hot_particles": (1073.15, ['thermal_bc = "temperature"', "temperature_K = 296.15"], []),
+    "heated_strip": (296.15, ['thermal_bc = "strip"', "temperature_K = 296.15", "strip_x0_m = 0.02", "strip_x1_m = 0.06",
+                              "strip_T_K = 1073.15"], []),
+    "irradiated": (296.15, ['thermal_bc = "adiabatic"', "temperature_K = 296.15"],
+                   ["incident_flux_W_m2 = 600e3          # 600 kW/m2 on the free surface", "flux_x0_m = 0.02", "flux_x1_m = 0.06"]),
+}
+
+
+def write(name, coupling):
+    Tp, floor, extra = CASES[name]
+    L = [
+        f"# Heated plane, quick: {name}, coupling {coupling}. Written by make_cases.py.",
+        "[run]",
+        f'name = "heated_plane_quick_{name}_{coupling}"',
+        "duration_s = 0.3",
+        "dt_s = 5e-7",
+        "seed = 1",
+        "[output]",
+        "timeseries_interval_s = 0.005",
+        "snapshot_interval_s = 0.05",
+        "[materials]",
+        f"temperature_K = {Tp}            # properties of the inlet temperature (Tables 3.4-3.5)",
+        "E_scale = 1e-3",
+        "[contact]",
+        'rolling = "cdt"',
+        "skin_m = 117.8e-6",
+        "[domain]",
+        "lo_m = [-0.001, 0.0, -0.001]",
+        "hi_m = [0.085, 0.005, 0.03]",
+        "periodic = [false, true, false]",
+        "incline_deg = 27.3",
+        "[[wall]]",
+        'name = "plane"',
+        'type = "plane"',
+        'material = "alumina_board"',
+        "origin_m = [0.0, 0.0, 0.0]",
+        "normal = [0.0, 0.0, 1.0]",
+    ] + floor + [
+        "[[wall]]",
+        'name = "back"',
+        'type = "plane"',
+        'material = "resin"',
+        "origin_m = [0.0, 0.0, 0.0]",
+        "normal = [1.0, 0.0, 0.0]",
+        "[[insert]]",
+        'name = "inlet"',
+        "lo_m = [0.0005, 0.0, 0.0003]",
+        "hi_m = [0.0105, 0.005, 0.004]",
+        "phi = 0.5",
+        "velocity_m_s = [0.1, 0.0, 0.0]",
+        "period_s = 0.02",
+        'material = "carbobead_cp"',
+        'distribution = "table3_8_region1"',
+        f"temperature_K = {Tp}",
+        "[[outlet]]",
+        "origin_m = [0.08, 0.0, 0.0]",
+        "normal = [1.0, 0.0, 0.0]",
+    ]
+    if coupling != "off":
+        L += [
+            "[thermal]",
+            f'coupling = "{coupling}"',
+            "coupling_interval_steps = 100    # 50 us",
+            "ambient_T_K = 296.15",
+            "real_E_scale = 1000.0            # contact radii corrected back to the real E (Morris et al.)",
+        ] + extra
+    with open(os.path.join(HERE, f"quick_{name}_{coupling.replace('_', '')}.toml"), "w") as f:
+        f.write("\n".join(L) + "\n")
+
+
+for n in CASES:
+    for c in ("two_way", "one_way", "off"):
+        write(n, c)

@@ -1,0 +1,148 @@
+#!/usr/bin/env python3
+"""Writes the Chapter 3 high-temperature inclined-plane cases (thesis sections 3.3-3.4).
+
+Geometry as reconstructed from Tables 3.6-3.7 (see docs/cases/incline_hightemp.md): plane frame
+with x down the 27.3 degree slope, y normal to the plane (plane surface at y = 0.0470 m, the base
+of insertion regions 3 and 6), z across the width. The symmetry plane A is at z = 0.0398 m (the
+inner edge of every insertion region, so the inlet half-width is 25.4 mm = b_in / 2 of Table 2.1);
+the alumina side wall B is at z = 0.0398 - W = -0.0002 m (W = 40.0 mm, Table 3.6). The resin inlet
+planes bound the inlet channel x < L1 = 65.1 mm at z = 0.0144 m and at x = 0.046 m. The plane ends at
+x = L1 + L2 = 0.3114 m (Table 3.6, L_plane,total of Table 2.1), where the outlet removes particles.
+"""
+import os
+
+T_C = [23, 200, 400, 600, 800]
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+# Table 3.7: region, C_min, C_max, velocity x, phi, size mix (Table 3.8 column), periodic?
+REGIONS = [
+    (1, (0.0500, 0.0486, 0.0144), (0.0520, 0.0504, 0.0398), 0.0762, 0.6, "table3_8_region1", True),
+    (2, (0.0480, 0.0479, 0.0144), (0.0500, 0.0491, 0.0398), 0.0492, 0.5, "table3_8_region2", True),
+    (3, (0.0460, 0.0470, 0.0144), (0.0480, 0.0479, 0.0398), 0.0180, 0.188, "table3_8_region3", True),
+    (4, (0.0520, 0.0491, 0.0144), (0.0651, 0.0509, 0.0398), 0.0762, 0.55, "table3_8_region1", False),
+    (5, (0.0490, 0.0479, 0.0144), (0.0651, 0.0491, 0.0398), 0.0492, 0.5, "table3_8_region2", False),
+    (6, (0.0470, 0.0470, 0.0144), (0.0651, 0.0479, 0.0398), 0.0180, 0.188, "table3_8_region3", False),
+]
+
+# The thesis does not give the insertion period of regions 1-3. It is calibrated once, at 23 C, so
+# that the full-width steady mass flow matches the experiment's 12.7 g/s (Table 3.9), and kept for
+# every other temperature. Value recorded in docs/cases/incline_hightemp.md.
+INSERT_PERIOD_S = 0.05
+
+
+def fidelity(name):
+    if name == "full":
+        return dict(E_scale=1.0, dt=2.0e-8, duration=20.0, L2=0.2463, note="real stiffness, full plane, 20 s (Table 3.10's t_s up to 15.3 s)")
+    # quick: E / 1000 (Table 2.3 shows E moving the mean velocity by ~1%), 1.5 s, first 80 mm of the plane.
+    return dict(E_scale=1e-3, dt=5.0e-7, duration=1.5, L2=0.080, note="E/1000, first 80 mm of the plane, 1.5 s")
+
+
+def write(fid, T):
+    f = fidelity(fid)
+    TK = T + 273.15
+    L1, y0 = 0.0651, 0.0470
+    x_end = L1 + f["L2"]
+    lines = [
+        f"# Chapter 3 inclined plane at {T} C, {fid} fidelity ({f['note']}).",
+        "# Written by make_cases.py; regenerate rather than edit. Tables cited inline.",
+        "[run]",
+        f'name = "incline_hightemp_{fid}_{T}C"',
+        f"duration_s = {f['duration']}",
+        f"dt_s = {f['dt']}",
+        "seed = 1",
+        "",
+        "[output]",
+        "timeseries_interval_s = 0.01",
+        "snapshot_interval_s = 0.5",
+        "checkpoint_interval_s = 0.5",
+        "",
+        "[materials]",
+        f"temperature_K = {TK:.2f}              # Tables 3.4-3.5 at {T} C",
+        f"E_scale = {f['E_scale']}",
+        "",
+        "[contact]",
+        'rolling = "cdt"                     # section 3.2.1: CDT only',
+        "skin_m = 235.6e-6                   # section 3.3.1",
+        "",
+        "[domain]",
+        f"lo_m = [0.040, {y0 - 0.002}, -0.002]",
+        f"hi_m = [{x_end + 0.01:.4f}, 0.080, 0.042]",
+        "# plane inclined 27.3 degrees (Table 2.1, section 3.3.2); y is the plane normal:",
+
+        f"gravity_m_s2 = [{9.81 * 0.458649:.6f}, {-9.81 * 0.888617:.6f}, 0.0]",
+        "",
+        "[[wall]]",
+        'name = "plane"',
+        'type = "rectangle"',
+        'material = "alumina_board"',
+        f"corner_m = [0.040, {y0}, -0.0002]",
+        "edge1_m = [0.0, 0.0, 0.040]",
+        f"edge2_m = [{x_end - 0.040 + 0.005:.4f}, 0.0, 0.0]",
+        "",
+        "[[wall]]",
+        'name = "plane_B_side_wall"',
+        'type = "rectangle"',
+        'material = "alumina_board"',
+        f"corner_m = [0.040, {y0}, -0.0002]",
+        f"edge1_m = [{x_end - 0.040 + 0.005:.4f}, 0.0, 0.0]",
+        "edge2_m = [0.0, 0.030, 0.0]",
+        "",
+        "[[wall]]",
+        'name = "plane_A_symmetry"           # frictionless: particle-particle collisions without shear',
+        'type = "plane"',
+        'material = "symmetry"',
+        "origin_m = [0.0, 0.0, 0.0398]",
+        "normal = [0.0, 0.0, -1.0]",
+        "",
+        "[[wall]]",
+        'name = "resin_inlet_side"',
+        'type = "rectangle"',
+        'material = "resin"',
+        f"corner_m = [0.046, {y0}, 0.0144]",
+        "edge1_m = [0.0, 0.030, 0.0]",
+        f"edge2_m = [{L1 - 0.046:.4f}, 0.0, 0.0]",
+        "",
+        "[[wall]]",
+        'name = "resin_inlet_back"',
+        'type = "rectangle"',
+        'material = "resin"',
+        f"corner_m = [0.046, {y0}, 0.0144]",
+        "edge1_m = [0.0, 0.0, 0.0254]",
+        "edge2_m = [0.0, 0.030, 0.0]",
+        "",
+        "[[outlet]]",
+        'name = "plane_end"',
+        f"origin_m = [{x_end:.4f}, 0.0, 0.0]",
+        "normal = [1.0, 0.0, 0.0]",
+        "",
+        "[materials.define.symmetry]",
+        "E_Pa = 360e9                        # a frictionless wall with the alumina's stiffness",
+        "nu = 0.25",
+        "density_kg_m3 = 3900.0",
+        '[materials.pair."carbobead_cp:symmetry"]',
+        "e = 0.531",
+        "mu_s = 0.0",
+        "mu_r = 0.0",
+    ]
+    for (r, lo, hi, vx, phi, dist, periodic) in REGIONS:
+        lines += [
+            "",
+            "[[insert]]",
+            f'name = "region_{r}"                 # Table 3.7 row {r}, Table 3.8 column {r}',
+            f"lo_m = [{lo[0]}, {lo[1]}, {lo[2]}]",
+            f"hi_m = [{hi[0]}, {hi[1]}, {hi[2]}]",
+            f"velocity_m_s = [{vx}, 0.0, 0.0]",
+            f"phi = {phi}",
+            'material = "carbobead_cp"',
+            f'distribution = "{dist}"',
+        ]
+        if periodic:
+            lines.append(f"period_s = {INSERT_PERIOD_S}          # calibrated at 23 C, see docs")
+    path = os.path.join(HERE, f"{fid}_{T}C.toml")
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+for fid in ("full", "quick"):
+    for T in T_C:
+        write(fid, T)

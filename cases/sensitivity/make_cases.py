@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""Writes the Table 2.3 sensitivity study (thesis section 2.3.3): the control set and ten +-20%
+variations of E, nu, mu_s, e and d_p on an 80 x 410 mm plane at 31 degrees fed 1.20 kg/s.
+
+The thesis gives no wall properties, no rolling friction ("aside from the coefficient of rolling
+friction") and no inlet geometry for this study. Assumptions, listed in docs/cases/sensitivity.md:
+particle-wall properties equal the particle-particle set; no rolling friction; the inlet stream is
+a 20 mm long box across the width, topped up every 10 ms to the volume fraction that carries
+1.20 kg/s at 1 m/s; walls frictionless at the sides. Observable: mean velocity magnitude in the
+region of interest x in [200, 300] mm once steady.
+full: the whole 80 mm width, real E. quick: an 8 mm periodic strip of the width (the thesis's own
+Chapter 2 reduction), E / 100, the first 150 mm of the plane, region of interest [100, 150] mm.
+"""
+import os
+HERE = os.path.dirname(os.path.abspath(__file__))
+CONTROL = dict(E=90e9, nu=0.15, mu_s=0.6, e=0.45, d=500e-6)
+VARIANTS = [("control", {})] + [
+    (f"{k}_{tag}", {k: CONTROL[k] * f}) for k in ("E", "nu", "mu_s", "e", "d") for tag, f in (("plus20", 1.2), ("minus20", 0.8))
+]
+
+
+def write(fid, name, over):
+    p = dict(CONTROL, **over)
+    quick = fid == "quick"
+    width = 0.008 if quick else 0.080
+    length = 0.150 if quick else 0.410
+    Es = 1e-2 if quick else 1.0
+    # 1.20 kg/s over 80 mm; the quick strip gets its share.
+    mdot = 1.20 * width / 0.080
+    # volume fraction of a 20 mm box refreshed every 10 ms that delivers mdot: phi = mdot dt / (rho V)
+    V = 0.020 * width * 0.004
+    phi = min(0.55, mdot * 0.010 / (3270 * V))
+    L = [f"# Table 2.3 sensitivity study, {fid}: {name}. Written by make_cases.py.",
+         "[run]", f'name = "sensitivity_{fid}_{name}"', f"duration_s = {0.4 if quick else 3.0}",
+         f"dt_s = {5e-7 if quick else 2e-8}", "seed = 1",
+         "[output]", "timeseries_interval_s = 0.01", "snapshot_interval_s = 0.05",
+         "[materials]", f"E_scale = {Es}",
+         "[materials.define.sens_particle]", f"E_Pa = {p['E']:.6g}", f"nu = {p['nu']:.6g}", "density_kg_m3 = 3270.0",
+         "[materials.define.sens_wall]", f"E_Pa = {p['E']:.6g}", f"nu = {p['nu']:.6g}", "density_kg_m3 = 3270.0",
+         '[materials.pair."sens_particle:sens_particle"]', f"e = {p['e']:.6g}", f"mu_s = {p['mu_s']:.6g}", "mu_r = 0.0",
+         '[materials.pair."sens_particle:sens_wall"]', f"e = {p['e']:.6g}", f"mu_s = {p['mu_s']:.6g}", "mu_r = 0.0",
+         "[contact]", 'rolling = "none"', f"skin_m = {0.25 * p['d']:.6g}",
+         "[domain]", "lo_m = [-0.001, 0.0, -0.001]", f"hi_m = [{length + 0.01}, {width}, 0.05]",
+         f"periodic = [false, {'true' if quick else 'false'}, false]", "incline_deg = 31.0",
+         "[[wall]]", 'name = "plane"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [0.0, 0.0, 1.0]",
+         "[[wall]]", 'name = "back"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [1.0, 0.0, 0.0]"]
+    if not quick:
+        L += ["[[wall]]", 'name = "side_left"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [0.0, 1.0, 0.0]",
+              "[[wall]]", 'name = "side_right"', 'type = "plane"', 'material = "sens_wall"', f"origin_m = [0.0, {width}, 0.0]", "normal = [0.0, -1.0, 0.0]"]
+    L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.0045]",
+          f"phi = {phi:.4f}", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01", 'material = "sens_particle"', f"diameter_m = {p['d']:.6g}",
+          "[[outlet]]", f"origin_m = [{length}, 0.0, 0.0]", "normal = [1.0, 0.0, 0.0]"]
+    with open(os.path.join(HERE, f"{fid}_{name}.toml"), "w") as f:
+        f.write("\n".join(L) + "\n")
+
+
+for fid in ("quick", "full"):
+    for name, over in VARIANTS:
+        write(fid, name, over)
