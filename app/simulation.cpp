@@ -356,7 +356,7 @@ void Simulation::read_checkpoint(const std::string& path) {
   sys_->set_next_id(int64_t(f.read_attr_double("next_id")));
   sys_->restore_lists(hist("pair_history"), hist("wall_history"));
   {
-    auto t = f.read_doubles("outlet/t"), m = f.read_doubles("outlet/mass"), T = f.read_doubles("outlet/temperature");
+    auto t = f.read_doubles("outlet/t"), m = f.read_doubles("outlet/mass"), T = f.exists("outlet/temperature") ? f.read_doubles("outlet/temperature") : std::vector<double>(f.read_doubles("outlet/t").size(), 0.0);
     auto id = f.read_int64("outlet/id");
     auto o = f.read_int32("outlet/outlet");
     auto x = f.read_vec3("outlet/pos"), v = f.read_vec3("outlet/vel");

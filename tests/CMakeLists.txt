@@ -13,3 +13,8 @@ catch_discover_tests(test_thermal PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}")
 add_executable(test_app test_main.cpp test_app.cpp)
 target_link_libraries(test_app PRIVATE gransol_app Catch2::Catch2)
 catch_discover_tests(test_app PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}")
+# The plot script on a tiny run: non-empty PNGs (needs Debian's python3-matplotlib/h5py/numpy).
+add_test(NAME plot_script_on_tiny_run
+  COMMAND ${CMAKE_COMMAND} -DGRANSOL=$<TARGET_FILE:gransol> -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/plot_test_run
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.cmake)
+set_tests_properties(plot_script_on_tiny_run PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300)

@@ -175,3 +175,26 @@ TEST_CASE("bad tables are refused naming file, row and column", "[materials][bad
   CHECK_THROWS_WITH(L.material("bauxite"), Contains("unknown material 'bauxite'"));
   CHECK_THROWS_WITH(L.pair("resin", "alumina_board"), Contains("not defined"));
 }
+
+#include <toml.hpp>
+TEST_CASE("size and shape tables of Tables 2.4, 2.5 and 3.8 are consistent", "[materials]") {
+  auto t = toml::parse(MaterialLibrary::default_dir() + "/size_distributions.toml");
+  // Table 3.8 columns sum to 100%
+  for (const char* r : {"table3_8_region1", "table3_8_region2", "table3_8_region3"}) {
+    auto pct = toml::find<std::vector<double>>(t, "discrete", r, "mass_percent");
+    double s = 0;
+    for (double x : pct) s += x;
+    INFO(r);
+    CHECK(s == Approx(100).margin(0.11));
+  }
+  // Table 2.4's lognormal d_eff mean (Eq. 2.18) lies within one sd of Table 2.5's 30/60 d_eff
+  const double phi = toml::find<double>(t, "lognormal", "table2_4_deff", "phi");
+  const double om = toml::find<double>(t, "lognormal", "table2_4_deff", "omega");
+  auto st = toml::find<std::vector<double>>(t, "stats_table2_5", "30/60", "d_eff_m");
+  CHECK(std::fabs(std::exp(phi + 0.5 * om * om) * 1e-6 - st[0]) < st[1]);
+  // Weibull circularity mean (Eq. 2.21) vs Table 2.5
+  const double g = toml::find<double>(t, "shape_table2_4", "circularity", "gamma");
+  const double k = toml::find<double>(t, "shape_table2_4", "circularity", "kappa");
+  auto c = toml::find<std::vector<double>>(t, "stats_table2_5", "30/60", "circularity");
+  CHECK(std::fabs(k * std::tgamma(1 + 1 / g) - c[0]) < c[1]);
+}

@@ -1,0 +1,25 @@
+# Runs a tiny heated-strip case with an outlet, draws its plots and checks every PNG is non-empty.
+execute_process(COMMAND ${GRANSOL} run ${SRC}/cases/heated_plane/quick_heated_strip_twoway.toml --out ${OUT} --overwrite --quiet
+                        --set run.duration_s=0.03 --set output.snapshot_interval_s=0.01
+                RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "gransol run failed: ${rc}")
+endif()
+execute_process(COMMAND ${GRANSOL} plot ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "gransol plot failed: ${rc}")
+endif()
+foreach(png mass_out energy velocity_along_plane map_volume_fraction map_surface_velocity_m_s map_bed_velocity_m_s
+            map_bed_thickness_nondim map_mass_flux_kg_m2_s map_temperature_K)
+  set(f ${OUT}/plots/${png}.png)
+  if(NOT EXISTS ${f})
+    message(FATAL_ERROR "missing ${f}")
+  endif()
+  file(SIZE ${f} sz)
+  if(sz LESS 2000)
+    message(FATAL_ERROR "${f} is nearly empty (${sz} bytes)")
+  endif()
+endforeach()
+if(NOT EXISTS ${OUT}/maps.h5)
+  message(FATAL_ERROR "no maps.h5")
+endif()
