@@ -71,8 +71,19 @@ struct ContactGeometry {
   Vec3 omega_i, omega_j;  // rad/s (omega_j = 0 for a wall)
   double R_i, R_j;        // contact lever arms (m): particle radii; R_j = 0 for a wall
 };
+// The parts of the Hertz-Mindlin coefficients that depend only on the two bodies (not on the
+// overlap): computed once per pair at list build, so the contact loop needs no division for them.
+// With q = (R* delta)^(1/4): gamma_n = -2 sqrt(5/6) beta An q, gamma_t = -2 sqrt(5/6) beta At q.
+struct ContactConstants {
+  double E_eff, G_eff, R_eff;  // Pa, Pa, m
+  double An, At;               // sqrt(2 E* m*), sqrt(8 G* m*)  (kg^(1/2) Pa^(1/2))
+};
+inline ContactConstants contact_constants(double E_eff, double G_eff, double R_eff, double m_eff) {
+  return {E_eff, G_eff, R_eff, std::sqrt(2.0 * E_eff * m_eff), std::sqrt(8.0 * G_eff * m_eff)};
+}
+
 struct ContactParams {
-  double E_eff, G_eff, R_eff, m_eff;  // Pa, Pa, m, kg
+  ContactConstants k;                 // per-pair constants
   double beta, mu_s, mu_r;            // -, -, -
   double dt;                          // s
   bool limit_force;                   // clamp attractive normal force to zero (LIGGGHTS limitForce)
@@ -87,9 +98,17 @@ struct ContactResult {
 // Hertz normal + Mindlin tangential spring with history (thesis Eq. 2.11-2.12) + rolling friction.
 // shear (m) and roll_torque (N m) are this contact's history, updated in place.
 template <RollingModel RM>
-inline ContactResult contact_force(const ContactGeometry& g, const ContactParams& p, Vec3& shear, Vec3& roll_torque) {
+[[gnu::always_inline]] inline ContactResult contact_force(const ContactGeometry& g, const ContactParams& p, Vec3& shear,
+                                                          Vec3& roll_torque) {
   ContactResult r;
-  const HertzCoeffs c = hertz_coefficients(p.E_eff, p.G_eff, p.R_eff, p.m_eff, p.beta, g.delta);
+  // Same coefficients as hertz_coefficients(), arranged so only two square roots remain.
+  const double sq = std::sqrt(p.k.R_eff * g.delta), q = std::sqrt(sq);
+  constexpr double c5 = 1.8257418583505538;  // 2 sqrt(5/6)
+  HertzCoeffs c;
+  c.kn = 4.0 / 3.0 * p.k.E_eff * sq;
+  c.kt = 8.0 * p.k.G_eff * sq;
+  c.gamma_n = -c5 * p.beta * p.k.An * q;
+  c.gamma_t = -c5 * p.beta * p.k.At * q;
   const double vn = dot(g.v_rel, g.n);
   double Fn = c.kn * g.delta - c.gamma_n * vn;
   if (p.limit_force && Fn < 0) Fn = 0;
@@ -136,7 +155,7 @@ inline ContactResult contact_force(const ContactGeometry& g, const ContactParams
     wr -= g.n * dot(wr, g.n);
     const double wm2 = norm2(wr);
     if (wm2 > 0) {
-      const Vec3 t = wr * (p.mu_r * r.Fn_elastic * p.R_eff / std::sqrt(wm2));
+      const Vec3 t = wr * (p.mu_r * r.Fn_elastic * p.k.R_eff / std::sqrt(wm2));
       r.torque_i -= t;
       r.torque_j += t;
     }
@@ -148,9 +167,9 @@ inline ContactResult contact_force(const ContactGeometry& g, const ContactParams
     Vec3 wr = g.omega_i - g.omega_j;
     wr -= g.n * dot(wr, g.n);
     roll_torque -= g.n * dot(roll_torque, g.n);
-    const double kr = 2.25 * c.kn * p.mu_r * p.mu_r * p.R_eff * p.R_eff;
+    const double kr = 2.25 * c.kn * p.mu_r * p.mu_r * p.k.R_eff * p.k.R_eff;
     roll_torque -= wr * (kr * p.dt);
-    const double Mmax = p.mu_r * p.R_eff * std::fabs(Fn);
+    const double Mmax = p.mu_r * p.k.R_eff * std::fabs(Fn);
     const double M2 = norm2(roll_torque);
     if (M2 > Mmax * Mmax) roll_torque *= Mmax / std::sqrt(M2);
     r.torque_i += roll_torque;

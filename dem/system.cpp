@@ -93,6 +93,21 @@ void DemSystem::update_ghosts() {
   }
 }
 
+void DemSystem::refresh_pair_constants() {
+  const size_t np = pairs_.size();
+  pair_const_.resize(np);
+  const auto& cn = p.compl_n;
+  const auto& ct = p.compl_t;
+  const auto& R = p.radius;
+  const auto& m = p.mass;
+#pragma omp parallel for schedule(static) if (np > kMinParallel)
+  for (size_t k = 0; k < np; ++k) {
+    const uint32_t a = pairs_[k].a, b = pairs_[k].b;
+    pair_const_[k] = contact_constants(1.0 / (cn[a] + cn[b]), 1.0 / (ct[a] + ct[b]), R[a] * R[b] / (R[a] + R[b]),
+                                       m[a] * m[b] / (m[a] + m[b]));
+  }
+}
+
 void DemSystem::sync_ghost_properties() {
   const size_t nl = p.n_local, ng = ghost_owner_.size();
   for (size_t g = 0; g < ng; ++g) {
@@ -102,6 +117,7 @@ void DemSystem::sync_ghost_properties() {
     p.compl_n[nl + g] = p.compl_n[o];
     p.compl_t[nl + g] = p.compl_t[o];
   }
+  refresh_pair_constants();  // radii and compliances may have changed
 }
 
 namespace {
@@ -341,11 +357,10 @@ void DemSystem::build_pairs() {
   const size_t np = pairs_.size();
   pair_shear_.assign(np, Vec3{});
   pair_roll_.assign(np, Vec3{});
-  pair_F_.resize(np);
-  pair_Ta_.resize(np);
-  pair_Tb_.resize(np);
+  pair_out_.resize(np);
   pair_delta_.assign(np, 0.0);
   pair_fn_.assign(np, 0.0);
+  refresh_pair_constants();
   // CSR of pairs per local particle, in pair order: the fixed summation order of the gather.
   part_off_.assign(nl + 1, 0);
   for (auto& e : pairs_) { ++part_off_[e.a + 1]; ++part_off_[owner(e.b) + 1]; }
@@ -427,11 +442,10 @@ void DemSystem::compute_forces() {
   const bool limit = settings.limit_force;
   Vec3* __restrict shear = pair_shear_.data();
   Vec3* __restrict roll = pair_roll_.data();
-  Vec3* __restrict oF = pair_F_.data();
-  Vec3* __restrict oTa = pair_Ta_.data();
-  Vec3* __restrict oTb = pair_Tb_.data();
+  PairOut* __restrict po = pair_out_.data();
   double* __restrict od = pair_delta_.data();
   double* __restrict ofn = pair_fn_.data();
+  const ContactConstants* __restrict pk = pair_const_.data();
 
 #pragma omp parallel for schedule(static) if (np > kMinParallel)
   for (size_t k = 0; k < np; ++k) {
@@ -442,7 +456,7 @@ void DemSystem::compute_forces() {
     if (r2 >= rs * rs) {
       shear[k] = Vec3{};
       roll[k] = Vec3{};
-      oF[k] = oTa[k] = oTb[k] = Vec3{};
+      po[k] = PairOut{};
       od[k] = 0;
       ofn[k] = 0;
       continue;
@@ -458,10 +472,7 @@ void DemSystem::compute_forces() {
     g.R_j = R[b];
     const PairPropertyTable& t = tab[mat[a] * nm + mat[b]];
     ContactParams cp;
-    cp.E_eff = 1.0 / (cn[a] + cn[b]);
-    cp.G_eff = 1.0 / (ct[a] + ct[b]);
-    cp.R_eff = R[a] * R[b] / rs;
-    cp.m_eff = m[a] * m[b] / (m[a] + m[b]);
+    cp.k = pk[k];
     if constexpr (VarT) {
       const double Tc = 0.5 * (T[a] + T[b]);
       cp.beta = t.temperature_dependent ? t.beta_T(Tc) : t.beta;
@@ -475,9 +486,7 @@ void DemSystem::compute_forces() {
     cp.dt = dt;
     cp.limit_force = limit;
     const ContactResult res = contact_force<RM>(g, cp, shear[k], roll[k]);
-    oF[k] = res.force_i;
-    oTa[k] = res.torque_i;
-    oTb[k] = res.torque_j;
+    po[k] = PairOut{res.force_i, res.torque_i, res.torque_j};
     od[k] = g.delta;
     ofn[k] = res.Fn;
   }
@@ -505,8 +514,9 @@ void DemSystem::compute_forces() {
     Vec3 tq{0, 0, 0};
     for (uint32_t q = off[i]; q < off[i + 1]; ++q) {
       const uint32_t e = pp[q], k = e >> 1;
-      if (e & 1u) { f -= oF[k]; tq += oTb[k]; }
-      else { f += oF[k]; tq += oTa[k]; }
+      const PairOut& o = po[k];
+      if (e & 1u) { f -= o.F; tq += o.Tb; }
+      else { f += o.F; tq += o.Ta; }
     }
     const uint32_t c0 = woff[i], c1 = woff[i + 1];
     if (c1 > c0) {
@@ -553,10 +563,7 @@ void DemSystem::compute_forces() {
         g.R_j = 0;
         const PairPropertyTable& t = tab[mat[i] * nm + we.material];
         ContactParams cp;
-        cp.E_eff = 1.0 / (cn[i] + wcn[we_i]);
-        cp.G_eff = 1.0 / (ct[i] + wct[we_i]);
-        cp.R_eff = R[i];
-        cp.m_eff = m[i];
+        cp.k = contact_constants(1.0 / (cn[i] + wcn[we_i]), 1.0 / (ct[i] + wct[we_i]), R[i], m[i]);
         if constexpr (VarT) {
           const double Tc = 0.5 * (T[i] + we.temperature_K);
           cp.beta = t.temperature_dependent ? t.beta_T(Tc) : t.beta;

@@ -134,6 +134,8 @@ public:
 
   // Refresh ghost copies of per-particle properties after a module changed them (radius, T, compliances).
   void sync_ghost_properties();
+  // Recomputes the per-pair contact constants (E*, G*, R*, damping prefactors) from particle properties.
+  void refresh_pair_constants();
   // Copies particle positions etc. to ghosts (done each step; public for tests).
   void update_ghosts();
   // Rebuilds now: wraps periodic coordinates, removes deleted, sorts, ghosts, lists.
@@ -171,8 +173,12 @@ private:
   // Pair list, its history, and per-pair results of the current step
   std::vector<PairEntry> pairs_;
   std::vector<Vec3> pair_shear_, pair_roll_;
-  std::vector<Vec3> pair_F_, pair_Ta_, pair_Tb_;
+  // Per-pair results of this step, one record per pair: the gather reads a partner's record with
+  // one or two cache-line loads instead of three scattered ones.
+  struct PairOut { Vec3 F, Ta, Tb; };
+  std::vector<PairOut> pair_out_;
   std::vector<double> pair_delta_, pair_fn_;
+  std::vector<ContactConstants> pair_const_;
   // Per local particle: the pairs it takes part in (CSR); entry = pair index * 2 + (0 if a, 1 if b)
   std::vector<uint32_t> part_off_, part_pairs_;
 
