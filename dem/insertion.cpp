@@ -287,7 +287,8 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
 }
 
 size_t insert_region(DemSystem& sys, const InsertionRegion& reg, SizeSampler& sizes, std::mt19937_64& rng) {
-  PackResult pr = pack_region(reg, sizes, &sys, rng);
+  // A top-up gives up early and keeps what fits (see pack_region); a one-off fill tries hard.
+  PackResult pr = pack_region(reg, sizes, &sys, rng, 2e-3, reg.period > 0 ? 300 : 4000);
   for (size_t i = 0; i < pr.pos.size(); ++i) {
     const double r = 0.5 * pr.diameter[i];
     const double m = reg.density * 4.0 / 3.0 * M_PI * r * r * r;
