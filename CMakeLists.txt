@@ -12,6 +12,10 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(GRANSOL_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+if(GRANSOL_FUZZ_INSTRUMENT)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(GRANSOL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -46,3 +50,11 @@ add_subdirectory(app)
 
 enable_testing()
 add_subdirectory(tests)
+
+# libFuzzer target for the case reader (scripts/fuzz.sh configures this with clang).
+option(GRANSOL_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(GRANSOL_FUZZ)
+  add_executable(fuzz_case tests/fuzz/fuzz_case.cpp)
+  target_link_libraries(fuzz_case PRIVATE gransol_app)
+  target_link_options(fuzz_case PRIVATE -fsanitize=fuzzer)
+endif()

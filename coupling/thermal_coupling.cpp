@@ -231,7 +231,7 @@ void ThermalCoupling::advance(DemSystem& sys, double dt) {
 void ThermalCoupling::refresh_properties(DemSystem& sys) {
   auto& p = sys.p;
   auto& rref = p.field("radius_ref");
-  if ((T_min_ < T_table_lo_ || T_max_ > T_table_hi_) && !warned_range_) {
+  if ((T_min_ < T_table_lo_ - 1e-6 || T_max_ > T_table_hi_ + 1e-6) && !warned_range_) {
     if (case_.out_of_range == materials::OutOfRange::Refuse)
       throw std::runtime_error("particle temperatures left the material tables' range and the case refuses");
     std::cerr << "warning: particle temperatures [" << T_min_ << ", " << T_max_ << "] K leave the material tables' range ["

@@ -18,3 +18,8 @@ add_test(NAME plot_script_on_tiny_run
   COMMAND ${CMAKE_COMMAND} -DGRANSOL=$<TARGET_FILE:gransol> -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/plot_test_run
           -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.cmake)
 set_tests_properties(plot_script_on_tiny_run PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300)
+# Reliability: SIGKILL at random moments, restart from the newest checkpoint, compare bit for bit.
+add_test(NAME kill_restart_cycles
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/kill_restart.py $<TARGET_FILE:gransol>
+          ${CMAKE_SOURCE_DIR}/cases/heated_plane/quick_hot_particles_twoway.toml ${CMAKE_BINARY_DIR}/kill_restart_test 6)
+set_tests_properties(kill_restart_cycles PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 600 LABELS reliability)
