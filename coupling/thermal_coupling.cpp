@@ -54,6 +54,7 @@ ThermalCoupling::ThermalCoupling(const app::Case& c, ThermalOptions o, DemSystem
   }
   wall_bc_ = c.thermal.wall_bc_kind;
   sys.p.field("heat_flow");
+  sys.p.field("heat_flow_wall");  // W into the particle from walls (conduction solid + gas gap, flux)
   sys.p.field("radius_ref");  // radius at T_ref, set when first seen
   // Two-way: contact properties follow the contact temperature through uniform tables.
   T_table_lo_ = 0;
@@ -215,6 +216,12 @@ void ThermalCoupling::advance(DemSystem& sys, double dt) {
   }
   std::vector<double> Q;
   net.heat_flows(T, Q);
+  auto& hw = p.field("heat_flow_wall");
+  std::fill(hw.begin(), hw.end(), 0.0);
+  for (auto& b : net.lin)
+    if (b.path == kWallSolid || b.path == kWallGasGap) hw[b.i] += b.H * (b.T_b - T[b.i]);
+  for (auto& b : net.flow)
+    if (b.path == kWallFlux) hw[b.i] += b.Q;
   auto& hf = p.field("heat_flow");
   for (size_t i = 0; i < net.n; ++i) {
     if (!(T[i] > 0)) throw std::runtime_error("thermal update produced a temperature at or below 0 K");
