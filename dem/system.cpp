@@ -535,6 +535,9 @@ void DemSystem::compute_forces() {
         const int grp = walls_p[welem[c0 + q]].group;
         for (int s = 0; s < nc; ++s) {
           if (s == q || !touch[s] || walls_p[welem[c0 + s]].group != grp) continue;
+          // The same contact point seen by two elements (a point on a shared edge counts as inside
+          // both faces): keep the first element's.
+          if (s < q && norm2(cps[s].point - cps[q].point) < 1e-12 * R[i] * R[i]) { touch[q] = false; break; }
           if (cps[q].feature != Feature::Face) {
             if (cps[s].feature == Feature::Face) { touch[q] = false; break; }
             if (cps[s].dist < cps[q].dist || (cps[s].dist == cps[q].dist && s < q)) { touch[q] = false; break; }

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 T=${1:-60}
-CXX=clang++ CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANSOL_FUZZ=ON -DGRANSOL_FUZZ_INSTRUMENT=ON >/dev/null
+CXX=clang++ CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" -DGRANSOL_FUZZ=ON -DGRANSOL_FUZZ_INSTRUMENT=ON >/dev/null
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_case
 mkdir -p build-fuzz/corpus build-fuzz/artifacts
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \

@@ -113,3 +113,36 @@ TEST_CASE("effective moduli follow Eq. 3.2-3.3", "[analytic]") {
   CHECK(restitution_beta(1.0) == 0.0);
   CHECK(restitution_beta(0.5) == Approx(std::log(0.5) / std::sqrt(std::log(0.5) * std::log(0.5) + M_PI * M_PI)));
 }
+
+#include <filesystem>
+#include <fstream>
+TEST_CASE("STL mesh wall: a sphere on a shared triangle edge gets one contact, as on a plane", "[analytic][collision][walls]") {
+  // A 2 x 2 mm square in z = 0 split into two triangles along its diagonal; the sphere lands on
+  // the diagonal, where both triangles report an edge contact: the group dedup keeps one.
+  const auto path = std::filesystem::temp_directory_path() / "gransol_square.stl";
+  std::ofstream(path) << "solid sq\nfacet normal 0 0 1\nouter loop\nvertex -1 -1 0\nvertex 1 -1 0\nvertex 1 1 0\nendloop\nendfacet\n"
+                         "facet normal 0 0 1\nouter loop\nvertex -1 -1 0\nvertex 1 1 0\nvertex -1 1 0\nendloop\nendfacet\nendsolid sq\n";
+  auto tris = read_stl(path.string(), 1e-3, 1, 0);
+  REQUIRE(tris.size() == 2);
+  CHECK(tris[0].normal.z == Approx(1.0));
+  const double e = 0.531, v = 0.3, R = 2.0e-4;
+  Mat m;
+  m.e_w = e;
+  const double mass = m.rho * 4.0 / 3.0 * M_PI * R * R * R;
+  const double tc = hertz_contact_time(mass, R, effective_modulus(m.E, m.nu, m.Ew, m.nuw), v);
+  DemSystem sys = make_system(m, RollingModel::CDT, tc / 2000);
+  for (auto& t : tris) add_wall(sys, m, t);
+  add_sphere(sys, m, R, {0.0, 0.0, R * 1.001}, {0, 0, -v});  // on the diagonal x = y
+  size_t max_contacts = 0;
+  bool was = false;
+  for (long s = 0; s < 200000; ++s) {
+    sys.step();
+    const size_t c = sys.contact_count();
+    max_contacts = std::max(max_contacts, c);
+    if (c > 0) was = true;
+    else if (was) break;
+  }
+  CHECK(max_contacts == 1);
+  CHECK(sys.p.vel[0].z / v == Approx(e).epsilon(0.02));
+  std::filesystem::remove(path);
+}
