@@ -9,6 +9,6 @@ CXX=clang++ CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo 
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_case
 mkdir -p build-fuzz/corpus build-fuzz/artifacts
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  ./build-fuzz/fuzz_case -max_total_time="$T" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+  ./build-fuzz/fuzz_case -seed=1 -max_total_time="$T" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
   -artifact_prefix=build-fuzz/artifacts/ build-fuzz/corpus tests/fuzz/corpus 2>&1 | tee build-fuzz/fuzz.log | tail -25
 grep -E "stat::number_of_executed_units" build-fuzz/fuzz.log
