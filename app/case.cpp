@@ -183,6 +183,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     c.dem.max_overlap_fraction = s.num("max_overlap_fraction", 0.05, 0, 1, true);
     c.dem.check_every = int(s.integer("check_every", 100, 1, 1000000));
     c.dem.sort_every_rebuilds = int(s.integer("sort_every_rebuilds", 1, 1, 1000000));
+    c.dem.energy_growth_tolerance = s.num("energy_growth_tolerance", 0.05, 0, 1e6);
     s.finish();
   }
   // [domain]

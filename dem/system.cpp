@@ -40,6 +40,7 @@ int64_t DemSystem::add_particle(int mat, double r, double m, const Vec3& x, cons
   next_id_ = nid + 1;
   p.push_back(nid, mat, r, m, x, v, T, cn, ct);
   removed.push_back(0);
+  energy_sources_ += 0.5 * m * norm2(v) - m * dot(settings.gravity, x);
   need_rebuild_ = true;
   return nid;
 }
@@ -653,6 +654,8 @@ void DemSystem::apply_outlets() {
         removed[i] = 1;
         any = true;
         outlet_events.push_back({time, p.id[i], p.mass[i], p.pos[i], p.vel[i], int(o), p.temperature[i]});
+        energy_sources_ -= 0.5 * p.mass[i] * norm2(p.vel[i]) + 0.5 / p.inv_inertia[i] * norm2(p.omega[i]) -
+                           p.mass[i] * dot(settings.gravity, p.pos[i]);
         break;
       }
   }
@@ -678,6 +681,25 @@ void DemSystem::stability_check() {
        << " s); likely cause: time step too large against the Rayleigh time, impact speed too high for the"
           " stiffness, or E scaled down too far";
     throw InstabilityError(os.str(), step_count, who);
+  }
+  // Energy growing without a source: contacts only dissipate, so kinetic + rotational + gravity
+  // potential + Hertz elastic energy may rise only by what inserted particles brought in.
+  if (settings.energy_growth_tolerance > 0) {
+    const double U = elastic_energy();
+    const double K = kinetic_energy() + rotational_energy() + U;  // the scale of the active energy
+    const double E = K + potential_energy_gravity();
+    if (std::isfinite(energy_last_)) {
+      const double growth = E - energy_last_ - energy_sources_;
+      if (growth > settings.energy_growth_tolerance * K + 1e-15) {
+        std::ostringstream os;
+        os << "mechanical energy grew by " << growth << " J (" << 100 * growth / std::max(K, 1e-300)
+           << "% of the kinetic energy) between steps " << step_count - settings.check_every << " and " << step_count
+           << " without a source; likely cause: time step too large against the Rayleigh time";
+        throw InstabilityError(os.str(), step_count, {});
+      }
+    }
+    energy_last_ = E;
+    energy_sources_ = 0;
   }
   for (size_t i = 0; i < p.n_local; ++i)
     if (!std::isfinite(p.pos[i].x + p.pos[i].y + p.pos[i].z + p.vel[i].x + p.vel[i].y + p.vel[i].z +

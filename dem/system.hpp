@@ -43,6 +43,7 @@ struct DemSettings {
   int check_every = 100;     // steps between stability checks
   double max_overlap_fraction = 0.05;  // of the smaller radius
   int sort_every_rebuilds = 1;         // spatial sort at every n-th rebuild
+  double energy_growth_tolerance = 0.05;  // allowed rise of mechanical energy between checks, as a fraction of the kinetic + elastic energy (0: off)
 };
 
 struct OutletPlane {
@@ -160,6 +161,8 @@ private:
 
   int n_mat_;
   int64_t next_id_ = -1;
+  double energy_last_ = NAN;      // mechanical energy at the last stability check (J)
+  double energy_sources_ = 0;     // energy brought in by inserted particles since then, minus that taken out (J)
   bool forces_valid_ = false;
   bool do_kick_ = true;
   bool need_rebuild_ = true;

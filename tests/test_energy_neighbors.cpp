@@ -142,3 +142,19 @@ TEST_CASE("periodic images: a pair across the boundary feels the same force as i
   CHECK(inside < 0);
   CHECK(across == Approx(inside).epsilon(1e-9));
 }
+
+TEST_CASE("an unstable run is caught: a time step far above the Rayleigh time", "[reliability]") {
+  Mat m;
+  m.E = 2.52e8;
+  m.e = 0.9;
+  const double R = 1.5e-4;
+  const double tR = rayleigh_time(R, m.rho, m.E, m.nu);
+  DemSystem sys = random_box(m, RollingModel::CDT, 3.0 * tR, 216, 0.5, 0.5, 9);
+  sys.settings.check_every = 10;
+  sys.settings.max_overlap_fraction = 1e9;  // leave it to the energy check
+  CHECK_THROWS_AS(sys.run(20000), InstabilityError);
+  // The same box at a sound step runs clean under both checks.
+  DemSystem ok = random_box(m, RollingModel::CDT, 0.1 * tR, 216, 0.5, 0.5, 9);
+  ok.settings.check_every = 10;
+  CHECK_NOTHROW(ok.run(5000));
+}
