@@ -693,7 +693,7 @@ void DemSystem::stability_check() {
       if (growth > settings.energy_growth_tolerance * K + 1e-15) {
         std::ostringstream os;
         os << "mechanical energy grew by " << growth << " J (" << 100 * growth / std::max(K, 1e-300)
-           << "% of the kinetic energy) between steps " << step_count - settings.check_every << " and " << step_count
+           << "% of the kinetic + elastic energy) between steps " << step_count - settings.check_every << " and " << step_count
            << " without a source; likely cause: time step too large against the Rayleigh time";
         throw InstabilityError(os.str(), step_count, {});
       }
