@@ -478,13 +478,14 @@ int Simulation::run() {
   start_time_ = iso_now();
   prepare_output_dir();
   if (attach_module) attach_module(*this);
-  for (auto& s : inserts_) {
-    InsertionSchedule* q = s.get();
-    sys_->post_step.push_back([q](DemSystem& d) { (*q)(d); });
-  }
+  // The thermal module runs before the insertions of the same step, while the contact lists are valid.
   if (module) {
     StepModule* m = module.get();
     sys_->post_step.push_back([m](DemSystem& d) { m->after_step(d); });
+  }
+  for (auto& s : inserts_) {
+    InsertionSchedule* q = s.get();
+    sys_->post_step.push_back([q](DemSystem& d) { (*q)(d); });
   }
   if (!opt_.restart.empty()) {
     read_checkpoint(opt_.restart);

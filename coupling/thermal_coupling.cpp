@@ -232,6 +232,7 @@ void ThermalCoupling::advance(DemSystem& sys, double dt) {
   }
   if (opt.two_way) refresh_properties(sys);
   sys.sync_ghost_properties();
+  closure_last_ = closure_error(sys);
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -265,6 +266,7 @@ void ThermalCoupling::refresh_properties(DemSystem& sys) {
 
 void ThermalCoupling::after_step(DemSystem& sys) {
   if (++steps_since_ < opt.interval_steps) return;
+  if (!sys.lists_valid()) { steps_since_ = opt.interval_steps - 1; return; }  // after an insertion: next step
   steps_since_ = 0;
   advance(sys, opt.interval_steps * sys.settings.dt);
 }
@@ -288,6 +290,7 @@ void ThermalCoupling::add_summary(std::map<std::string, double>& s) const {
   for (int k = 0; k < kNumPaths; ++k) s[std::string("heat_") + path_name(k) + "_J"] = energy_[k];
   s["thermal_enthalpy_in_J"] = E_in_;
   s["thermal_enthalpy_out_J"] = E_out_;
+  s["thermal_closure_rel"] = closure_last_;  // |stored - (in - out + boundary)| / sum |boundary|
   s["thermal_T_min_K"] = T_min_;
   s["thermal_T_max_K"] = T_max_;
   s["thermal_cvode_steps"] = double(cvode_stats.steps);

@@ -119,6 +119,10 @@ void DemSystem::sync_ghost_properties() {
     p.compl_t[nl + g] = p.compl_t[o];
   }
   refresh_pair_constants();  // radii and compliances may have changed
+  // Changed radii (thermal expansion) and stiffnesses do work on the contacts: a source the energy
+  // check cannot see, so its baseline restarts here.
+  energy_last_ = NAN;
+  energy_sources_ = 0;
 }
 
 namespace {
@@ -663,6 +667,13 @@ void DemSystem::apply_outlets() {
 }
 
 void DemSystem::stability_check() {
+  // Particles inserted or removed since the last build: the lists are stale until the next step's
+  // rebuild. Check then, and restart the energy baseline (the insertion is accounted anyway).
+  if (need_rebuild_) {
+    energy_last_ = NAN;
+    energy_sources_ = 0;
+    return;
+  }
   const double ratio = max_overlap_ratio();
   if (ratio > settings.max_overlap_fraction) {
     // Name the worst contact's particles.
@@ -726,6 +737,7 @@ double DemSystem::potential_energy_gravity() const {
   return e;
 }
 double DemSystem::elastic_energy() {
+  if (need_rebuild_) throw std::logic_error("elastic_energy: contact lists are stale (particles added or removed)");
   double e = 0;
   for (size_t k = 0; k < pairs_.size(); ++k) {
     if (pair_delta_[k] <= 0) continue;
@@ -745,11 +757,13 @@ size_t DemSystem::contact_count() const {
   return c;
 }
 double DemSystem::max_overlap_ratio() const {
+  if (need_rebuild_) return last_max_overlap_;  // lists stale after an insertion or removal
   double r = 0;
   for (size_t k = 0; k < pairs_.size(); ++k)
     if (pair_delta_[k] > 0) r = std::max(r, pair_delta_[k] / std::min(p.radius[pairs_[k].a], p.radius[pairs_[k].b]));
   for (size_t i = 0; i < p.n_local && i + 1 < wall_off_.size(); ++i)
     for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c) r = std::max(r, wall_delta_[c] / p.radius[i]);
+  last_max_overlap_ = r;
   return r;
 }
 double DemSystem::total_mass() const {

@@ -88,6 +88,8 @@ public:
 
   int64_t add_particle(int mat, double radius, double mass, const Vec3& x, const Vec3& v, double T, double cn, double ct);
   void request_rebuild() { need_rebuild_ = true; }
+  // False between an insertion or removal and the next step's rebuild: pair and wall lists are stale.
+  bool lists_valid() const { return !need_rebuild_; }
 
   // Advance one step / n steps.
   void step();
@@ -165,6 +167,7 @@ private:
   double energy_sources_ = 0;     // energy brought in by inserted particles since then, minus that taken out (J)
   bool forces_valid_ = false;
   bool do_kick_ = true;
+  mutable double last_max_overlap_ = 0;
   bool need_rebuild_ = true;
   int rebuilds_since_sort_ = 0;
   double cell_size_ = 0;

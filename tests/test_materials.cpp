@@ -125,7 +125,8 @@ TEST_CASE("Spriggs' correlations (Table 2.7, nu0 = 0.307) land within 2 sd of Ta
 }
 
 TEST_CASE("thermal expansion at 800 C grows the effective diameter by about 0.18%", "[materials]") {
-  const auto& m = lib().material("carbobead_cp");
+  const MaterialLibrary L = lib();
+  const auto& m = L.material("carbobead_cp");
   const double d0 = 418e-6;  // Table 2.5 mean d_eff
   const double growth = expanded_deff(d0, m.thermal_expansion, 800 - 23) / d0 - 1;
   CHECK(growth == Approx(0.0018).epsilon(0.02));
@@ -133,7 +134,8 @@ TEST_CASE("thermal expansion at 800 C grows the effective diameter by about 0.18
 }
 
 TEST_CASE("specific heat follows the cited power law", "[materials]") {
-  const auto& m = lib().material("carbobead_cp");
+  const MaterialLibrary L = lib();
+  const auto& m = L.material("carbobead_cp");
   CHECK(m.cp(300) == Approx(148.2 * std::pow(300.0, 0.3093)));
   CHECK(m.cp(1073) > m.cp(300));
 }
