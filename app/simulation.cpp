@@ -294,6 +294,12 @@ void Simulation::write_checkpoint(const std::string& path) {
     f.write_string("module_state_names", names);
     f.write("module_state", vals);
   }
+  // A checkpoint taken right after an insertion or an outlet removal must make the restarted run
+  // rebuild at its next step exactly as the uninterrupted one does.
+  std::vector<int32_t> rem(n, 0);
+  for (size_t i = 0; i < n && i < sys_->removed.size(); ++i) rem[i] = sys_->removed[i];
+  f.write("removed", rem);
+  f.attr("rebuild_pending", sys_->lists_valid() ? 0.0 : 1.0);
   f.attr("time_s", sys_->time);
   f.attr("step", double(sys_->step_count));
   f.attr("rebuilds", double(sys_->rebuilds));
@@ -355,6 +361,11 @@ void Simulation::read_checkpoint(const std::string& path) {
   sys_->rebuilds = long(f.read_attr_double("rebuilds"));
   sys_->set_next_id(int64_t(f.read_attr_double("next_id")));
   sys_->restore_lists(hist("pair_history"), hist("wall_history"));
+  if (f.exists("removed")) {
+    auto rem = f.read_int32("removed");
+    for (size_t i = 0; i < n && i < rem.size(); ++i) sys_->removed[i] = char(rem[i]);
+  }
+  if (f.exists("removed") && f.read_attr_double("rebuild_pending") > 0) sys_->request_rebuild();
   {
     auto t = f.read_doubles("outlet/t"), m = f.read_doubles("outlet/mass"), T = f.exists("outlet/temperature") ? f.read_doubles("outlet/temperature") : std::vector<double>(f.read_doubles("outlet/t").size(), 0.0);
     auto id = f.read_int64("outlet/id");
