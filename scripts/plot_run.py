@@ -62,14 +62,28 @@ def snapshots(d, t_from):
     return out
 
 
-def maps(snaps, normal, cell=3.7e-3, rho=3270.0):
+def domain_across(d, lateral):
+    import re
+    text = open(os.path.join(d, "case.toml")).read()
+    lo = re.search(r"lo_m\s*=\s*\[([^\]]*)\]", text)
+    hi = re.search(r"hi_m\s*=\s*\[([^\]]*)\]", text)
+    if not lo or not hi:
+        return None
+    return float(lo.group(1).split(",")[lateral]), float(hi.group(1).split(",")[lateral])
+
+
+def maps(snaps, normal, cell=3.7e-3, rho=3270.0, across=None):
     lateral = 2 if normal == 1 else 1
     xs = np.concatenate([s["position"][:, 0] for s in snaps])
     zs = np.concatenate([s["position"][:, lateral] for s in snaps])
     if xs.size == 0:
         return None
     x0, x1, z0, z1 = xs.min(), xs.max(), zs.min(), zs.max()
-    nx, nz = max(1, int((x1 - x0) / cell) + 1), max(1, int((z1 - z0) / cell) + 1)
+    if across is not None:
+        z0, z1 = max(across[0], z0 - cell), min(across[1], z1 + cell)
+    nx, nz = max(1, int((x1 - x0) / cell) + 1), max(1, int(np.ceil((z1 - z0) / cell)))
+    # Cells across are clipped to the domain: the last row may be narrower than 3.7 mm.
+    width = np.array([min(cell, z1 - (z0 + j * cell)) for j in range(nz)])[:, None]
     acc = {k: np.zeros((nz, nx)) for k in ("phi", "v_bed", "v_surf", "h", "flux", "T", "n", "nsurf")}
     base = min(s["position"][:, normal].min() - s["radius"].max() for s in snaps)
     for s in snaps:
@@ -89,7 +103,7 @@ def maps(snaps, normal, cell=3.7e-3, rho=3270.0):
         vsurf = np.zeros((nz, nx)); np.add.at(vsurf, (iz, ix), vm * surf)
         ns = np.zeros((nz, nx)); np.add.at(ns, (iz, ix), surf)
         with np.errstate(invalid="ignore", divide="ignore"):
-            phi = np.where(hmax > 0, vol / (cell * cell * np.maximum(hmax, 1e-12)), 0)  # Eq. 3.13 over the bed
+            phi = np.where(hmax > 0, vol / (cell * width * np.maximum(hmax, 1e-12)), 0)  # Eq. 3.13 over the bed
             vb = np.where(cnt > 0, vs / np.maximum(cnt, 1), 0)
         acc["phi"] += phi; acc["v_bed"] += vb; acc["h"] += hmax; acc["flux"] += phi * rho * vb  # Eq. 3.12
         acc["v_surf"] += vsurf; acc["nsurf"] += ns; acc["T"] += Ts; acc["n"] += cnt
@@ -103,7 +117,7 @@ def maps(snaps, normal, cell=3.7e-3, rho=3270.0):
             "mass_flux_kg_m2_s": acc["flux"] / k,
             "temperature_K": np.where(acc["n"] > 0, acc["T"] / np.maximum(acc["n"], 1), np.nan),
         }
-    out["extent"] = np.array([x0, x0 + nx * cell, z0, z0 + nz * cell])
+    out["extent"] = np.array([x0, x0 + nx * cell, z0, z1])
     return out
 
 
@@ -124,7 +138,7 @@ def main():
             t_end = float(h.attrs["time_s"])
         snaps = snapshots(d, a.t_from if a.t_from is not None else 0.5 * t_end)
         if snaps:
-            m = maps(snaps, normal)
+            m = maps(snaps, normal, across=domain_across(d, 2 if normal == 1 else 1))
             with h5py.File(os.path.join(d, "maps.h5.tmp"), "w") as h:
                 for k, v in m.items():
                     h[k] = v
