@@ -94,6 +94,14 @@ void Simulation::prepare_output_dir() {
     if (!opt_.overwrite && opt_.restart.empty())
       throw CaseError(opt_.out_dir + ": already holds a run; pass --overwrite to replace it");
   }
+  if (opt_.overwrite && opt_.restart.empty()) {
+    // Replace the earlier run: remove gransol's own files only, so no stale snapshot or checkpoint
+    // of a longer earlier run is mistaken for part of this one.
+    for (const char* f : {"summary.json", "run.json", "diagnostic.json", "timeseries.csv", "timeseries.h5", "mass_out.csv",
+                          "particles.xdmf", "walls.vtk", "case.toml", "maps.h5", "heated_report.json"})
+      fs::remove(d / f);
+    for (const char* sub : {"snapshots", "checkpoints", "plots"}) fs::remove_all(d / sub);
+  }
   fs::create_directories(d / "snapshots");
   fs::create_directories(d / "checkpoints");
 }

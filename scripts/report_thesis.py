@@ -11,8 +11,14 @@ import glob, json, os, sys
 import numpy as np
 import h5py
 
-ROOT = sys.argv[1] if len(sys.argv) > 1 else "runs"
-OUT = sys.argv[2] if len(sys.argv) > 2 else "docs/report"
+import argparse
+ap = argparse.ArgumentParser()
+ap.add_argument("root", nargs="?", default="runs")
+ap.add_argument("out", nargs="?", default="docs/report")
+ap.add_argument("--roi", type=float, nargs=2, default=[0.100, 0.150], help="region of interest in x, m")
+ap.add_argument("--from", dest="t0", type=float, default=0.15, help="start of the averaging window, s")
+args = ap.parse_args()
+ROOT, OUT = args.root, args.out
 os.makedirs(OUT, exist_ok=True)
 
 TABLE_2_3 = {  # variant: (thesis V m/s, thesis change %)
@@ -45,13 +51,14 @@ lines = ["# gransol beside the thesis (quick reproductions)", "",
          "seed-to-seed spread the issue asks for (>= 3 seeds) is not measured yet; the 'window sd' column is the",
          "spread of the per-snapshot ROI means inside the steady window, a lower bound on the uncertainty.", "",
          "## Table 2.3: sensitivity of the mean velocity (quick variant)", "",
+         f"Region of interest x in [{args.roi[0]*1e3:.0f}, {args.roi[1]*1e3:.0f}] mm, snapshots from t = {args.t0} s.", "",
          "| variant | thesis V, m/s | thesis change | gransol V, m/s | window sd | gransol change | snapshots |",
          "| --- | --- | --- | --- | --- | --- | --- |"]
 res = {}
 for name, (tv, tc) in TABLE_2_3.items():
     d = os.path.join(ROOT, "sensitivity", f"quick_{name}")
     if os.path.exists(os.path.join(d, "summary.json")):
-        res[name] = roi_velocity(d)
+        res[name] = roi_velocity(d, args.roi[0], args.roi[1], args.t0)
 ctrl = res.get("control", (None,))[0]
 for name, (tv, tc) in TABLE_2_3.items():
     if name in res and res[name][0] is not None:

@@ -159,6 +159,14 @@ TEST_CASE("restart from a checkpoint equals the uninterrupted run bit for bit", 
   o.quiet = true;
   Simulation again(load_case_text(text, "bed.toml", sets), o);
   CHECK_THROWS_WITH(again.run(), Catch::Contains("already holds a run"));
+  // --overwrite replaces it, leaving no file of the earlier run behind
+  std::ofstream(base / "a/snapshots/snap_000099.h5") << "stale";
+  RunOptions ow = o;
+  ow.overwrite = true;
+  Simulation replaced(load_case_text(text, "bed.toml", {"run.duration_s=0.002"}), ow);
+  REQUIRE(replaced.run() == 0);
+  CHECK_FALSE(fs::exists(base / "a/snapshots/snap_000099.h5"));
+  CHECK_FALSE(fs::exists(base / "a/checkpoints/checkpoint.h5"));
   fs::remove_all(base);
 }
 
