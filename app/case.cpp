@@ -309,6 +309,11 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     t.num["flux_x0_m"] = s.num("flux_x0_m", -1e3, -1e3, 1e3);
     t.num["flux_x1_m"] = s.num("flux_x1_m", 1e3, -1e3, 1e3);
     t.num["gas_gap_cutoff_ratio"] = s.num("gas_gap_cutoff_ratio", 0.4, 0, 10);
+    // A radiant heater facing the free surface (thesis Eq. 3.8-3.9): temperature (0 = none), effective
+    // radius and its distance from the particles.
+    t.num["heater_T_K"] = s.num("heater_T_K", 0, 0, 5000);
+    t.num["heater_radius_m"] = s.num("heater_radius_m", 0.0445, 0, 10, true);
+    t.num["heater_distance_m"] = s.num("heater_distance_m", 0.0572, 0, 100, true);
     t.num["conductivity_override_W_mK"] = s.num("conductivity_W_mK", 0, 0, 1e4);
     t.num["emissivity_override"] = s.num("emissivity", 0, 0, 1);
     if (s.has("emissivity") && !(t.num["emissivity_override"] > 0)) throw CaseError(s.where("emissivity") + ": emissivity must lie in (0, 1]");

@@ -35,6 +35,9 @@ ThermalOptions options_from_case(const app::Case& c) {
   o.flux_x0 = t.num.at("flux_x0_m");
   o.flux_x1 = t.num.at("flux_x1_m");
   o.zeta = t.num.at("gas_gap_cutoff_ratio");
+  o.heater_T = t.num.at("heater_T_K");
+  o.heater_radius = t.num.at("heater_radius_m");
+  o.heater_distance = t.num.at("heater_distance_m");
   o.k_override = t.num.at("conductivity_override_W_mK");
   o.eps_override = t.num.at("emissivity_override");
   return o;
@@ -179,6 +182,12 @@ Network ThermalCoupling::build_network(const DemSystem& sys) const {
       net.lin.push_back({i, h * 2 * M_PI * R * R, opt.ambient_T, kConvection});  // exposed hemisphere
     }
     if (opt.radiation_surroundings) net.rad.push_back({i, eps_[m] * M_PI * R * R, opt.surroundings_T, kRadiationSurroundings});
+    if (opt.heater_T > 0) {
+      // Heater disk to particle, as Appendix A.3.2.1 writes it: Q = eps A_h F_h->p sigma (T_h^4 - T^4),
+      // F from the coaxial-disk view factor (Eq. 3.8-3.9) with the particle as the small disk.
+      const double F = view_factor_coaxial_disks(opt.heater_radius, R, opt.heater_distance);
+      net.rad.push_back({i, eps_[m] * M_PI * opt.heater_radius * opt.heater_radius * F, opt.heater_T, kHeater});
+    }
     if (opt.incident_flux > 0 && p.pos[i].x >= opt.flux_x0 && p.pos[i].x <= opt.flux_x1)
       net.flow.push_back({i, eps_[m] * opt.incident_flux * M_PI * R * R, kIncidentFlux});
   }

@@ -28,6 +28,7 @@ struct ThermalOptions {
   double real_E_scale = 1.0;      // E_real / E_simulated, for the contact-radius correction
   double incident_flux = 0, flux_x0 = -1e3, flux_x1 = 1e3;  // W/m2 and the window in x (m)
   double zeta = 0.4;              // fluid-layer thickness / R for the gas gap
+  double heater_T = 0, heater_radius = 0.0445, heater_distance = 0.0572;  // K (0: none), m, m
   double l_min = 1e-7;            // m, minimum gas gap (order of the mean free path of air)
   double T_ref = 296.15;          // K, reference temperature of the inserted radii
   double k_override = 0, eps_override = 0;

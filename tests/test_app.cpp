@@ -104,6 +104,22 @@ TEST_CASE("hot bed on a cold floor: the bottom layer cools and its contacts' fri
   CHECK(rmax > 0.5 * 610e-6 * (1 + 2.34e-6 * 700));
 }
 
+TEST_CASE("a radiant heater heats the free surface through the coaxial-disk view factor", "[coupling]") {
+  Bed b(bed_case(296.15, "[thermal]\nheater_T_K = 1673.15\nheater_radius_m = 0.0445\nheater_distance_m = 0.0572\n"));
+  b.sys->run(200);
+  thermal::Network net = b.tc->build_network(*b.sys);
+  int n = 0;
+  for (auto& r : net.rad)
+    if (r.path == thermal::kHeater) {
+      const double R = b.sys->p.radius[r.i];
+      CHECK(r.epsA == Approx(0.85 * M_PI * 0.0445 * 0.0445 * thermal::view_factor_coaxial_disks(0.0445, R, 0.0572)));
+      CHECK(r.T_b == 1673.15);
+      ++n;
+    }
+  CHECK(n > 10);                            // the free-surface particles, found from the geometry
+  CHECK(size_t(n) < b.sys->p.n_local / 2);  // ...not the buried ones
+}
+
 TEST_CASE("one-way heat transfer leaves the flow bit for bit as the fixed-temperature run", "[coupling][determinism]") {
   Bed fixed(bed_case(1073.15, ""));
   Bed oneway(bed_case(1073.15, "[thermal]\ncoupling = \"one_way\"\ncoupling_interval_steps = 10\n"));
