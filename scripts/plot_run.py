@@ -144,6 +144,9 @@ def main():
                     h[k] = v
                 h.attrs["cell_m"] = 3.7e-3
                 h.attrs["snapshots_averaged"] = len(snaps)
+                with h5py.File(allsnaps[-1], "r") as last:  # the run's metadata travels with its maps
+                    if "metadata" in last.attrs:
+                        h.attrs["metadata"] = last.attrs["metadata"]
             os.replace(os.path.join(d, "maps.h5.tmp"), os.path.join(d, "maps.h5"))
             for k, v in m.items():
                 if k == "extent":
