@@ -57,7 +57,7 @@ lines = ["# gransol beside the thesis (quick reproductions)", "",
 res = {}
 for name, (tv, tc) in TABLE_2_3.items():
     d = os.path.join(ROOT, "sensitivity", f"quick_{name}")
-    if os.path.exists(os.path.join(d, "summary.json")):
+    if os.path.exists(os.path.join(d, "summary.json")) or glob.glob(os.path.join(d, "snapshots", "snap_*.h5")):
         res[name] = roi_velocity(d, args.roi[0], args.roi[1], args.t0)
 ctrl = res.get("control", (None,))[0]
 for name, (tv, tc) in TABLE_2_3.items():
@@ -67,9 +67,10 @@ for name, (tv, tc) in TABLE_2_3.items():
         lines.append(f"| {name} | {tv:.3f} | {tc:+.2f}% | {v:.3f} | {sd:.3f} | {ch} | {n} |")
     else:
         lines.append(f"| {name} | {tv:.3f} | {tc:+.2f}% | not run | | | |")
-lines += ["", "The quick variant is an 8 mm periodic strip, 150 mm long, E/100, 0.3 s: its absolute velocities are",
-          "not the thesis's 410 mm plane's (the flow is still accelerating over a shorter run-out); the changes",
-          "against the control are the comparable numbers. The full cases (`cases/sensitivity/full_*.toml`) settle it.", ""]
+lines += ["", "The quick variant is an 8 mm periodic strip, 150 mm long, E/100, run for 0.16 s here: the region of",
+          "interest sees the developing flow, not the thesis's steady state on a 410 mm plane, so neither the absolute",
+          "velocities nor the sensitivities are expected to match yet. The full cases (`cases/sensitivity/full_*.toml`)",
+          "and longer quick runs settle it.", ""]
 lines += ["## Tables 3.9 and 3.10, Figures 3.7-3.12 (high-temperature incline)", "",
           "Not reproduced yet: `cases/incline_hightemp/quick_*` costs 6.7e10 particle-steps per temperature",
           "(`gransol info`), about 1.6 core-hours at the measured speed, and the insertion period of regions 1-3 is",
