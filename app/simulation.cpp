@@ -106,11 +106,16 @@ void Simulation::prepare_output_dir() {
   fs::create_directories(d / "checkpoints");
 }
 
+std::pair<double, double> Simulation::mass_in_out() const {
+  double min = 0, mout = 0;
+  for (auto& s : inserts_) min += s->inserted_mass;
+  for (auto& e : sys_->outlet_events) mout += e.mass;
+  return {min, mout};
+}
+
 void Simulation::record_timeseries() {
   std::map<std::string, double> row;
-  double mout = 0, min = 0;
-  for (auto& e : sys_->outlet_events) mout += e.mass;
-  for (auto& s : inserts_) min += s->inserted_mass;
+  const auto [min, mout] = mass_in_out();
   row["t_s"] = sys_->time;
   row["step"] = double(sys_->step_count);
   row["particles"] = double(sys_->p.n_local);
@@ -467,9 +472,7 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
   write_atomic(d + "/case.toml", case_.text);
   // Summary: observables of a completed run only; an unstable or interrupted run says so instead.
   std::map<std::string, double> s;
-  double mout = 0, min = 0;
-  for (auto& e : sys_->outlet_events) mout += e.mass;
-  for (auto& q : inserts_) min += q->inserted_mass;
+  const auto [min, mout] = mass_in_out();
   s["t_end_s"] = sys_->time;
   s["steps"] = double(sys_->step_count);
   s["particles_end"] = double(sys_->p.n_local);

@@ -53,6 +53,7 @@ public:
 
 private:
   void prepare_output_dir();
+  std::pair<double, double> mass_in_out() const;  // kg inserted, kg out through outlets
   void record_timeseries();
   void write_snapshot();
   void write_outputs(bool final_state, const std::string& status);

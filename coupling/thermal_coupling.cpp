@@ -211,7 +211,6 @@ void ThermalCoupling::book_inflow_outflow(const DemSystem& sys) {
 
 void ThermalCoupling::advance(DemSystem& sys, double dt) {
   auto t0 = std::chrono::steady_clock::now();
-  if (std::isnan(H0_)) { H0_ = 0; }
   book_inflow_outflow(sys);
   auto& p = sys.p;
   Network net = build_network(sys);
@@ -328,7 +327,6 @@ void ThermalCoupling::restore_state(const std::map<std::string, double>& s) {
   steps_since_ = long(s.at("steps_since"));
   T_min_ = s.at("T_min");
   T_max_ = s.at("T_max");
-  H0_ = 0;
 }
 
 int attach(app::Simulation& sim) {

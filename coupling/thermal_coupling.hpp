@@ -65,7 +65,7 @@ private:
   std::vector<double> k_solid_, eps_;        // per material
   std::vector<std::string> wall_bc_;
   std::array<double, thermal::kNumPaths> energy_{};
-  double H0_ = NAN, E_in_ = 0, E_out_ = 0, closure_last_ = NAN;
+  double E_in_ = 0, E_out_ = 0, closure_last_ = NAN;
   int64_t max_id_seen_ = -1;
   size_t outlet_seen_ = 0;
   long steps_since_ = 0;

@@ -383,7 +383,7 @@ void DemSystem::build_walls() {
   wall_off_.assign(nl + 1, 0);
   wall_elem_.clear();
   if (walls.empty() || nl == 0) {
-    wall_shear_.clear(); wall_roll_.clear(); wall_delta_.clear(); wall_fn_.clear(); wall_active_.clear();
+    wall_shear_.clear(); wall_roll_.clear(); wall_delta_.clear(); wall_fn_.clear();
     return;
   }
   if (walls.size() >= (1u << 20)) throw std::invalid_argument("more than 2^20 wall elements");
@@ -424,7 +424,6 @@ void DemSystem::build_walls() {
   wall_roll_.assign(nc, Vec3{});
   wall_delta_.assign(nc, 0.0);
   wall_fn_.assign(nc, 0.0);
-  wall_active_.assign(nc, 0);
 }
 
 // ---------------------------------------------------------------- forces
@@ -557,7 +556,6 @@ void DemSystem::compute_forces() {
           wall_roll_[c] = Vec3{};
           wall_delta_[c] = 0;
           wall_fn_[c] = 0;
-          wall_active_[c] = 0;
           continue;
         }
         const WallElement& we = walls_p[we_i];
@@ -589,7 +587,6 @@ void DemSystem::compute_forces() {
         tq += res.torque_i;
         wall_delta_[c] = g.delta;
         wall_fn_[c] = res.Fn;
-        wall_active_[c] = 1;
       }
     }
     F[i] = f;

@@ -192,7 +192,6 @@ private:
   std::vector<uint32_t> wall_off_, wall_elem_;
   std::vector<Vec3> wall_shear_, wall_roll_;
   std::vector<double> wall_delta_, wall_fn_;
-  std::vector<char> wall_active_;  // per wall contact: counted this step (after group dedup)
 };
 
 }  // namespace gransol::dem
