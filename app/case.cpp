@@ -1,5 +1,7 @@
 #include "case.hpp"
 #include "dem/contact_law.hpp"
+#include "materials/air.hpp"
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -18,6 +20,39 @@ int Case::material_index(const std::string& name) {
 
 static Vec3 v3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
+// Walks "a.b.2.c" through tables and arrays (an integer part indexes an array of tables, e.g.
+// insert.0.diameter_m); creates missing tables on the way when create is set.
+static toml::value* walk(toml::value& root, const std::vector<std::string>& parts, const std::string& what, bool create) {
+  toml::value* cur = &root;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    const std::string& k = parts[i];
+    if (cur->is_array()) {
+      char* end = nullptr;
+      const long idx = std::strtol(k.c_str(), &end, 10);
+      if (k.empty() || *end != 0 || idx < 0 || size_t(idx) >= cur->as_array().size())
+        throw CaseError(what + ": '" + k + "' is not an index of the array before it");
+      cur = &cur->as_array()[size_t(idx)];
+    } else {
+      if (!cur->contains(k)) {
+        if (!create) return nullptr;
+        (*cur)[k] = toml::table{};
+      }
+      cur = &(*cur)[k];
+    }
+    if (!cur->is_table() && !cur->is_array()) throw CaseError(what + ": '" + k + "' is not a table");
+  }
+  if (!cur->is_table()) throw CaseError(what + ": the key's parent is not a table");
+  return cur;
+}
+
+static std::vector<std::string> split_key(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream ks(key);
+  std::string part;
+  while (std::getline(ks, part, '.')) parts.push_back(part);
+  return parts;
+}
+
 // Applies "a.b.c=value" to the TOML tree; the value is parsed as a TOML literal.
 static void apply_override(toml::value& root, const std::string& ov) {
   auto eq = ov.find('=');
@@ -28,17 +63,29 @@ static void apply_override(toml::value& root, const std::string& ov) {
   try { parsed = toml::parse(ss, "--set"); } catch (const std::exception& e) {
     throw CaseError("--set '" + ov + "': value is not a TOML literal: " + e.what());
   }
-  std::vector<std::string> parts;
-  std::stringstream ks(key);
-  std::string part;
-  while (std::getline(ks, part, '.')) parts.push_back(part);
-  toml::value* cur = &root;
-  for (size_t i = 0; i + 1 < parts.size(); ++i) {
-    if (!cur->contains(parts[i])) (*cur)[parts[i]] = toml::table{};
-    cur = &(*cur)[parts[i]];
-    if (!cur->is_table()) throw CaseError("--set '" + ov + "': '" + parts[i] + "' is not a table");
-  }
+  const auto parts = split_key(key);
+  toml::value* cur = walk(root, parts, "--set '" + ov + "'", true);
   (*cur)[parts.back()] = parsed.at("x");
+}
+
+std::string apply_overlay(const std::string& text, const std::string& name, const std::vector<std::string>& sets,
+                          const std::vector<std::string>& unsets) {
+  toml::value root;
+  try {
+    std::istringstream ss(text);
+    root = toml::parse(ss, name);
+  } catch (const std::exception& e) {
+    throw CaseError(std::string("case file does not parse as TOML: ") + e.what());
+  }
+  for (auto& k : unsets) {
+    const auto parts = split_key(k);
+    toml::value* cur = walk(root, parts, "unset '" + k + "'", false);
+    if (cur && cur->contains(parts.back())) cur->as_table().erase(parts.back());
+  }
+  for (auto& ov : sets) apply_override(root, ov);
+  std::ostringstream os;
+  os << root;
+  return os.str();
 }
 
 static SizeDistribution read_distribution(Section& s, const std::string& data_dir) {
@@ -119,6 +166,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
   }
   // [materials]
   std::string data_dir = mat::MaterialLibrary::default_dir();
+  double mu_r_scale = 1.0;
   {
     Section s = top.sub("materials");
     std::string libdir = s.str("library_dir", "");
@@ -131,6 +179,9 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     c.out_of_range = mat::parse_out_of_range(s.str("out_of_range", "clamp", {"clamp", "refuse"}));
     c.temperature_K = s.num("temperature_K", 296.15, 0, 5000, true);
     c.E_scale = s.num("E_scale", 1.0, 0, 1, true);
+    // Every pair's rolling friction coefficient multiplied by this (-): the strength of the
+    // rolling-friction candidate effect of `gransol diagnose`; 1 keeps the tables' values.
+    mu_r_scale = s.num("mu_r_scale", 1.0, 0, 100);
     if (s.has("define")) {
       Section d = s.sub("define");
       for (auto& nm : d.keys()) {
@@ -172,6 +223,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
       }
     }
     s.finish();
+    if (mu_r_scale != 1.0) c.lib.scale_mu_r(mu_r_scale);  // case-defined pairs included
   }
   // [contact]
   {
@@ -184,6 +236,26 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     c.dem.check_every = int(s.integer("check_every", 100, 1, 1000000));
     c.dem.sort_every_rebuilds = int(s.integer("sort_every_rebuilds", 1, 1, 1000000));
     c.dem.energy_growth_tolerance = s.num("energy_growth_tolerance", 0.05, 0, 1e6);
+    // Simple cohesion (dem/contact_law.hpp cohesion_force): Bond number, - (0: none).
+    c.dem.cohesion_bond_number = s.num("cohesion_bond_number", 0, 0, 1e3);
+    s.finish();
+  }
+  // [drag]: still-air drag on every particle (Schiller-Naumann), air at air_T_K and pressure_Pa.
+  if (top.has("drag")) {
+    Section s = top.sub("drag");
+    if (s.flag("enabled", true)) {
+      const double Ta = s.num("air_T_K", c.temperature_K, 0, 5000, true);
+      const double pa = s.num("pressure_Pa", 101325.0, 0, 1e8, true);
+      try {
+        const auto air = mat::AirProperties::load(data_dir);
+        c.dem.drag_viscosity = air.viscosity(Ta);
+      } catch (const std::exception& e) {
+        throw CaseError(s.where("air_T_K") + ": " + e.what());
+      }
+      c.dem.drag_gas_density = pa / (287.05 * Ta);  // ideal gas, R_air = 287.05 J/(kg K) (Incropera Table A.4 basis)
+    } else {
+      s.num("air_T_K", 0); s.num("pressure_Pa", 0);
+    }
     s.finish();
   }
   // [domain]
@@ -326,7 +398,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     t.flag["radiation_in_bed"] = s.flag("radiation_in_bed", true);
     t.flag["thermal_expansion"] = s.flag("thermal_expansion", true);
     t.flag["properties_follow_T"] = t.str["coupling"] == "two_way";
-    t.str["follow"] = s.str("follow", "all", {"all", "friction_only", "elastic_only", "restitution_only"});
+    t.str["follow"] = s.str("follow", "all", {"all", "friction_only", "elastic_only", "restitution_only", "expansion_only"});
     s.finish();
   }
   top.finish();

@@ -66,6 +66,11 @@ struct Case {
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
 Case load_case_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides = {});
 
+// The case text with keys removed (unsets, "a.b.c" or "insert.0.key") and then set ("a.b.c=value",
+// TOML literal): how `gransol diagnose` applies a candidate effect. Returns TOML text.
+std::string apply_overlay(const std::string& text, const std::string& name, const std::vector<std::string>& sets,
+                          const std::vector<std::string>& unsets);
+
 // Builds the DEM system of a case (materials resolved at the case temperature), without inserting.
 dem::DemSystem build_system(Case& c);
 // Compliance pair (1-nu^2)/E, 2(2-nu)(1+nu)/E of a material at T with the case's E scale.

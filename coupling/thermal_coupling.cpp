@@ -20,6 +20,8 @@ ThermalOptions options_from_case(const app::Case& c) {
   o.follow_elastic = f == "all" || f == "elastic_only";
   o.follow_restitution = f == "all" || f == "restitution_only";
   o.follow_friction = f == "all" || f == "friction_only";
+  // "expansion_only": no contact property follows temperature; radii still expand (when
+  // thermal_expansion is on), so expansion's effect on the flow can be isolated.
   o.use_cvode = t.str.at("integrator") == "cvode";
   o.contact_conduction = t.flag.at("contact_conduction");
   o.gas_gap = t.flag.at("gas_gap_conduction");

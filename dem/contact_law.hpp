@@ -63,6 +63,22 @@ inline double hertz_energy(double E_eff, double R_eff, double delta) {
   return 8.0 / 15.0 * E_eff * std::sqrt(R_eff) * std::pow(delta, 2.5);
 }
 
+// Simple cohesion (issue 8's candidate effect for high-temperature agglomeration): a constant
+// attraction F_c = Bo m_c |g| while two bodies overlap, Bo the granular Bond number (ratio of the
+// cohesive force to the weight; Nase et al. 2001, Powder Technol. 116, 214) and m_c = 2 m* (the
+// mass of either partner for equal spheres, m_i for a wall). It is conservative with potential
+// -F_c delta, so elastic_energy() books it.
+inline double cohesion_force(double bond_number, double gravity, double m_c) { return bond_number * gravity * m_c; }
+
+// Drag of still air on a sphere (Schiller & Naumann 1933, as given by Clift, Grace & Weber 1978,
+// Table 5.2; Re < 800): F = -3 pi mu d v (1 + 0.15 Re^0.687), Re = rho_g |v| d / mu.
+// v in m/s, d in m, mu in Pa s, rho_g in kg/m3; returns N.
+inline Vec3 drag_force_schiller_naumann(const Vec3& v, double d, double mu, double rho_g) {
+  const double vm = std::sqrt(norm2(v));
+  const double Re = rho_g * vm * d / mu;
+  return v * (-3.0 * M_PI * mu * d * (1.0 + 0.15 * std::pow(Re, 0.687)));
+}
+
 // Everything the contact kernel needs about one contact, all in one place.
 struct ContactGeometry {
   Vec3 n;          // unit normal, from partner j to particle i
@@ -87,6 +103,7 @@ struct ContactParams {
   double beta, mu_s, mu_r;            // -, -, -
   double dt;                          // s
   bool limit_force;                   // clamp attractive normal force to zero (LIGGGHTS limitForce)
+  double f_cohesion = 0;              // N, constant attraction while overlapping (cohesion_force())
 };
 struct ContactResult {
   Vec3 force_i;     // force on i (N); on j it is -force_i
@@ -142,6 +159,9 @@ template <RollingModel RM>
     }
   }
   F += Ft;
+  // Cohesion pulls i towards j; applied after the Coulomb limit, which uses the repulsive Fn only
+  // (as LIGGGHTS adds its cohesion models after the tangential model).
+  F -= g.n * p.f_cohesion;
   r.force_i = F;
   // Tangential force acts at -R_i n on i and at +R_j n on j (with force -F there).
   const Vec3 nxFt = cross(g.n, Ft);

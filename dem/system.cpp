@@ -450,6 +450,7 @@ void DemSystem::compute_forces() {
   double* __restrict od = pair_delta_.data();
   double* __restrict ofn = pair_fn_.data();
   const ContactConstants* __restrict pk = pair_const_.data();
+  const double coh = settings.cohesion_bond_number * std::sqrt(norm2(settings.gravity));  // F_c / m_c (N/kg)
 
 #pragma omp parallel for schedule(static) if (np > kMinParallel)
   for (size_t k = 0; k < np; ++k) {
@@ -489,6 +490,7 @@ void DemSystem::compute_forces() {
     }
     cp.dt = dt;
     cp.limit_force = limit;
+    cp.f_cohesion = coh > 0 ? coh * 2.0 * m[a] * m[b] / (m[a] + m[b]) : 0.0;
     const ContactResult res = contact_force<RM>(g, cp, shear[k], roll[k]);
     po[k] = PairOut{res.force_i, res.torque_i, res.torque_j};
     od[k] = g.delta;
@@ -512,9 +514,11 @@ void DemSystem::compute_forces() {
   Vec3* __restrict ww = p.omega.data();
   const double* im = p.inv_mass.data();
   const double* iI = p.inv_inertia.data();
+  const double drag_mu = settings.drag_viscosity, drag_rho = settings.drag_gas_density;
 #pragma omp parallel for schedule(static) if (nl > kMinParallel)
   for (size_t i = 0; i < nl; ++i) {
     Vec3 f = grav * m[i];
+    if (drag_mu > 0) f += drag_force_schiller_naumann(v[i], 2.0 * R[i], drag_mu, drag_rho);
     Vec3 tq{0, 0, 0};
     for (uint32_t q = off[i]; q < off[i + 1]; ++q) {
       const uint32_t e = pp[q], k = e >> 1;
@@ -582,6 +586,7 @@ void DemSystem::compute_forces() {
         }
         cp.dt = dt;
         cp.limit_force = limit;
+        cp.f_cohesion = coh * m[i];
         const ContactResult res = contact_force<RM>(g, cp, wall_shear_[c], wall_roll_[c]);
         f += res.force_i;
         tq += res.torque_i;
@@ -735,16 +740,19 @@ double DemSystem::potential_energy_gravity() const {
 }
 double DemSystem::elastic_energy() {
   if (need_rebuild_) throw std::logic_error("elastic_energy: contact lists are stale (particles added or removed)");
+  const double coh = settings.cohesion_bond_number * std::sqrt(norm2(settings.gravity));
   double e = 0;
   for (size_t k = 0; k < pairs_.size(); ++k) {
     if (pair_delta_[k] <= 0) continue;
     const uint32_t a = pairs_[k].a, b = pairs_[k].b;
     e += hertz_energy(1.0 / (p.compl_n[a] + p.compl_n[b]), effective_radius(p.radius[a], p.radius[b]), pair_delta_[k]);
+    e -= coh * 2.0 * p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]) * pair_delta_[k];  // cohesion potential
   }
   for (size_t i = 0; i < p.n_local; ++i)
     for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
       if (wall_delta_[c] > 0)
-        e += hertz_energy(1.0 / (p.compl_n[i] + wall_compl_n[wall_elem_[c]]), p.radius[i], wall_delta_[c]);
+        e += hertz_energy(1.0 / (p.compl_n[i] + wall_compl_n[wall_elem_[c]]), p.radius[i], wall_delta_[c]) -
+             coh * p.mass[i] * wall_delta_[c];
   return e;
 }
 size_t DemSystem::contact_count() const {

@@ -43,6 +43,9 @@ struct DemSettings {
   int check_every = 100;     // steps between stability checks
   double max_overlap_fraction = 0.05;  // of the smaller radius
   int sort_every_rebuilds = 1;         // spatial sort at every n-th rebuild
+  double cohesion_bond_number = 0;  // -, Bo of cohesion_force() (0: no cohesion)
+  double drag_viscosity = 0;        // Pa s, still-air drag (drag_force_schiller_naumann; 0: no drag)
+  double drag_gas_density = 0;      // kg/m3
   double energy_growth_tolerance = 0.05;  // allowed rise of mechanical energy between checks, as a fraction of the kinetic + elastic energy (0: off)
 };
 

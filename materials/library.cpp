@@ -241,6 +241,15 @@ void MaterialLibrary::set_interp(Interp m) {
 }
 void MaterialLibrary::add_material(Material m) { materials_[m.name] = std::move(m); }
 void MaterialLibrary::add_pair(PairProps p) { pairs_[key(p.a, p.b)] = std::move(p); }
+void MaterialLibrary::scale_mu_r(double f) {
+  for (auto& [k, P] : pairs_) {
+    std::vector<double> v = P.mu_r.values();
+    for (double& x : v) x *= f;
+    const Interp m = P.mu_r.method();
+    P.mu_r = P.mu_r.is_constant() ? TabulatedProperty::constant(P.mu_r.name(), v[0])
+                                  : TabulatedProperty(P.mu_r.name(), P.mu_r.nodes(), v, m);
+  }
+}
 
 double PropertyEvaluator::operator()(const TabulatedProperty& prop, double T, const std::string& owner) {
   bool clamped = false;

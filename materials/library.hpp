@@ -63,6 +63,8 @@ public:
   // Programmatic additions (case-defined materials, e.g. the Table 2.3 sensitivity set).
   void add_material(Material m);
   void add_pair(PairProps p);
+  // Multiplies every pair's rolling friction table by f (a case's materials.mu_r_scale).
+  void scale_mu_r(double f);
 
 private:
   static std::string key(const std::string& a, const std::string& b);
