@@ -46,15 +46,19 @@ add_subdirectory(dem)
 add_subdirectory(thermal)
 add_subdirectory(coupling)
 add_subdirectory(io)
+add_subdirectory(analysis)
 add_subdirectory(app)
 
 enable_testing()
 add_subdirectory(tests)
 
-# libFuzzer target for the case reader (scripts/fuzz.sh configures this with clang).
+# libFuzzer targets for the case reader and the observation reader (scripts/fuzz.sh configures this with clang).
 option(GRANSOL_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(GRANSOL_FUZZ)
   add_executable(fuzz_case tests/fuzz/fuzz_case.cpp)
   target_link_libraries(fuzz_case PRIVATE gransol_app)
   target_link_options(fuzz_case PRIVATE -fsanitize=fuzzer)
+  add_executable(fuzz_observations tests/fuzz/fuzz_observations.cpp)
+  target_link_libraries(fuzz_observations PRIVATE gransol_analysis)
+  target_link_options(fuzz_observations PRIVATE -fsanitize=fuzzer)
 endif()

@@ -2,6 +2,7 @@
 #include "case.hpp"
 #include "simulation.hpp"
 #include "materials/library.hpp"
+#include "analysis/observations.hpp"
 #include <CLI/CLI.hpp>
 #include <omp.h>
 #include <chrono>
@@ -21,7 +22,11 @@ namespace fs = std::filesystem;
 int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads);
 int cmd_materials_eval(const std::string& pair, const std::vector<double>& T, bool json, const std::string& interp);
 int cmd_materials_list();
-int attach_thermal(Simulation& sim);  // coupling/ (returns 0 when the case has no thermal section)
+int attach_thermal(Simulation& sim);
+namespace gransol::app {
+int cmd_diagnose(const std::string& spec, const std::string& out, const std::string& obs, int jobs, const std::string& shard);
+int cmd_diagnose_selfcheck(const std::string& spec, const std::string& out, int jobs, const std::string& shard);
+}  // coupling/ (returns 0 when the case has no thermal section)
 
 static int cmd_info(const std::string& path, const std::vector<std::string>& sets) {
   Case c = load_case(path, sets);
@@ -91,6 +96,22 @@ int main(int argc, char** argv) {
   std::string plot_dir;
   plot->add_option("dir", plot_dir)->required();
 
+  auto* diag = app.add_subcommand("diagnose", "locate a model-measurement gap and rank the unmodelled effects that explain it");
+  std::string dspec, dout, dobs, dshard;
+  int djobs = 2;
+  diag->add_option("spec", dspec, "diagnosis spec (TOML, see cases/diagnosis/diagnose.toml)");
+  diag->add_option("--out", dout, "output directory (runs are reused from it)");
+  diag->add_option("--observations", dobs, "observation file (CSV or HDF5), instead of the spec's");
+  diag->add_option("--jobs", djobs, "runs at a time on this machine (one thread each)");
+  diag->add_option("--shard", dshard, "i/n: run only this share of the runs (cluster job arrays); merge by running without it");
+  auto* selfcheck = diag->add_subcommand("selfcheck", "blind trials on synthetic observations with a withheld effect");
+  std::string sspec, sout, sshard;
+  int sjobs = 2;
+  selfcheck->add_option("spec", sspec)->required();
+  selfcheck->add_option("--out", sout)->required();
+  selfcheck->add_option("--jobs", sjobs);
+  selfcheck->add_option("--shard", sshard);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) {
@@ -110,6 +131,11 @@ int main(int argc, char** argv) {
       return code;
     }
     if (*info) return cmd_info(case_path, sets);
+    if (*selfcheck) return cmd_diagnose_selfcheck(sspec, sout, sjobs, sshard);
+    if (*diag) {
+      if (dspec.empty() || dout.empty()) { std::cerr << "gransol diagnose: SPEC and --out are required\n"; return 2; }
+      return cmd_diagnose(dspec, dout, dobs, djobs, dshard);
+    }
     if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads);
     if (*mlist) return cmd_materials_list();
     if (*meval) return cmd_materials_eval(pair, Ts, mjson, interp);
@@ -119,6 +145,9 @@ int main(int argc, char** argv) {
       return std::system(cmd.c_str()) == 0 ? 0 : 1;
     }
   } catch (const CaseError& e) {
+    std::cerr << "gransol: error: " << e.what() << "\n";
+    return 2;
+  } catch (const analysis::ObservationError& e) {
     std::cerr << "gransol: error: " << e.what() << "\n";
     return 2;
   } catch (const materials::TableError& e) {

@@ -272,7 +272,9 @@ void Simulation::write_checkpoint(const std::string& path) {
   // Outlet events
   {
     std::vector<double> t, m, T; std::vector<int64_t> id; std::vector<int32_t> o; std::vector<Vec3> x, v;
-    for (auto& e : sys_->outlet_events) { t.push_back(e.t); m.push_back(e.mass); T.push_back(e.temperature); id.push_back(e.id); o.push_back(e.outlet); x.push_back(e.pos); v.push_back(e.vel); }
+    std::vector<int32_t> mat;
+    for (auto& e : sys_->outlet_events) { t.push_back(e.t); m.push_back(e.mass); T.push_back(e.temperature); id.push_back(e.id); o.push_back(e.outlet); x.push_back(e.pos); v.push_back(e.vel); mat.push_back(e.material); }
+    f.write("outlet/material", mat);
     f.write("outlet/t", t); f.write("outlet/mass", m); f.write("outlet/temperature", T); f.write("outlet/id", id); f.write("outlet/outlet", o);
     f.write("outlet/pos", x); f.write("outlet/vel", v);
   }
@@ -384,8 +386,11 @@ void Simulation::read_checkpoint(const std::string& path) {
     auto id = f.read_int64("outlet/id");
     auto o = f.read_int32("outlet/outlet");
     auto x = f.read_vec3("outlet/pos"), v = f.read_vec3("outlet/vel");
+    // Checkpoints before the material was recorded: the first particle material of the case.
+    std::vector<int32_t> mat = f.exists("outlet/material") ? f.read_int32("outlet/material")
+                                                           : std::vector<int32_t>(t.size(), case_.inserts.empty() ? 0 : case_.inserts[0].region.material);
     sys_->outlet_events.clear();
-    for (size_t i = 0; i < t.size(); ++i) sys_->outlet_events.push_back({t[i], id[i], m[i], x[i], v[i], o[i], T[i]});
+    for (size_t i = 0; i < t.size(); ++i) sys_->outlet_events.push_back({t[i], id[i], m[i], x[i], v[i], o[i], T[i], mat[i]});
   }
   for (size_t k = 0; k < inserts_.size(); ++k) {
     const std::string g = "insert/" + std::to_string(k);

@@ -90,7 +90,9 @@ ThermalCoupling::ThermalCoupling(const app::Case& c, ThermalOptions o, DemSystem
 
 double ThermalCoupling::stored_enthalpy(const DemSystem& sys) const {
   double H = 0;
-  for (size_t i = 0; i < sys.p.n_local; ++i) H += sys.p.mass[i] * cap_[sys.p.material[i]].enthalpy(sys.p.temperature[i]);
+  const bool has_removed = sys.removed.size() >= sys.p.n_local;
+  for (size_t i = 0; i < sys.p.n_local; ++i)
+    if (!(has_removed && sys.removed[i])) H += sys.p.mass[i] * cap_[sys.p.material[i]].enthalpy(sys.p.temperature[i]);
   return H;
 }
 
@@ -199,16 +201,24 @@ Network ThermalCoupling::build_network(const DemSystem& sys) const {
 
 void ThermalCoupling::book_inflow_outflow(const DemSystem& sys) {
   const auto& p = sys.p;
+  const int64_t seen = max_id_seen_;  // ids are handed out in increasing order
+  // Outflow first: a particle that came in and left between two updates was never seen here; it
+  // exchanged no heat, so it is booked as inflow and outflow at its one temperature.
+  for (; outlet_seen_ < sys.outlet_events.size(); ++outlet_seen_) {
+    const auto& e = sys.outlet_events[outlet_seen_];
+    // With the leaving particle's own heat capacity (a wall material listed first has another).
+    const double H = e.mass * cap_[e.material].enthalpy(e.temperature);
+    E_out_ += H;
+    if (e.id > seen) E_in_ += H;
+    max_id_seen_ = std::max(max_id_seen_, e.id);
+  }
+  // Present particles not yet seen (one marked for removal is booked through its outlet event).
+  const bool has_removed = sys.removed.size() >= p.n_local;
   for (size_t i = 0; i < p.n_local; ++i)
-    if (p.id[i] > max_id_seen_) {
+    if (p.id[i] > seen && !(has_removed && sys.removed[i])) {
       E_in_ += p.mass[i] * cap_[p.material[i]].enthalpy(p.temperature[i]);
     }
   for (size_t i = 0; i < p.n_local; ++i) max_id_seen_ = std::max(max_id_seen_, p.id[i]);
-  for (; outlet_seen_ < sys.outlet_events.size(); ++outlet_seen_) {
-    const auto& e = sys.outlet_events[outlet_seen_];
-    // Particles of one material per run here; the first material's capacity is used for outflow.
-    E_out_ += e.mass * cap_[0].enthalpy(e.temperature);
-  }
 }
 
 void ThermalCoupling::advance(DemSystem& sys, double dt) {
@@ -275,6 +285,9 @@ void ThermalCoupling::refresh_properties(DemSystem& sys) {
 }
 
 void ThermalCoupling::after_step(DemSystem& sys) {
+  // Inflow and outflow are booked every step (cheap: only when particles came or went), so a
+  // particle that enters and leaves between two updates is booked once each way, exactly.
+  if (sys.next_id() - 1 > max_id_seen_ || outlet_seen_ < sys.outlet_events.size()) book_inflow_outflow(sys);
   if (++steps_since_ < opt.interval_steps) return;
   if (!sys.lists_valid()) { steps_since_ = opt.interval_steps - 1; return; }  // after an insertion: next step
   steps_since_ = 0;

@@ -659,7 +659,7 @@ void DemSystem::apply_outlets() {
       if (dot(p.pos[i] - outlets[o].origin, outlets[o].normal) > 0) {
         removed[i] = 1;
         any = true;
-        outlet_events.push_back({time, p.id[i], p.mass[i], p.pos[i], p.vel[i], int(o), p.temperature[i]});
+        outlet_events.push_back({time, p.id[i], p.mass[i], p.pos[i], p.vel[i], int(o), p.temperature[i], p.material[i]});
         energy_sources_ -= 0.5 * p.mass[i] * norm2(p.vel[i]) + 0.5 / p.inv_inertia[i] * norm2(p.omega[i]) -
                            p.mass[i] * dot(settings.gravity, p.pos[i]);
         break;

@@ -60,6 +60,7 @@ struct OutletEvent {
   Vec3 pos, vel;
   int outlet;
   double temperature = 0;  // K, the particle's material temperature when it left
+  int material = 0;        // material index (the outflow's enthalpy needs its heat capacity)
 };
 
 // One pair of the neighbour list. a is local; b is local or ghost.

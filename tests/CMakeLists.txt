@@ -23,3 +23,11 @@ add_test(NAME kill_restart_cycles
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/kill_restart.py $<TARGET_FILE:gransol>
           ${CMAKE_SOURCE_DIR}/cases/heated_plane/quick_hot_particles_twoway.toml ${CMAKE_BINARY_DIR}/kill_restart_test 6)
 set_tests_properties(kill_restart_cycles PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 600 LABELS reliability)
+add_executable(test_analysis test_main.cpp test_analysis.cpp)
+target_link_libraries(test_analysis PRIVATE gransol_app gransol_analysis Catch2::Catch2)
+catch_discover_tests(test_analysis PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}")
+# The small blind selfcheck of `gransol diagnose` (about 13 short runs).
+add_test(NAME diagnose_selfcheck_small
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_selfcheck.py $<TARGET_FILE:gransol>
+                 ${CMAKE_SOURCE_DIR}/cases/diagnosis/selfcheck_small.toml ${CMAKE_CURRENT_BINARY_DIR}/selfcheck_small)
+set_tests_properties(diagnose_selfcheck_small PROPERTIES LABELS diagnosis TIMEOUT 1200 RUN_SERIAL TRUE ENVIRONMENT "OMP_NUM_THREADS=1")

@@ -104,6 +104,17 @@ TEST_CASE("hot bed on a cold floor: the bottom layer cools and its contacts' fri
   CHECK(rmax > 0.5 * 610e-6 * (1 + 2.34e-6 * 700));
 }
 
+TEST_CASE("enthalpy books close when hot particles leave through an outlet (wall material listed first)", "[coupling][conservation]") {
+  // The floor's alumina is material 0 here; the leaving particles' enthalpy must use their own
+  // heat capacity (it once used material 0's, which broke the closure by 200%).
+  Bed b(bed_case(1073.15, "[thermal]\ncoupling_interval_steps = 20\n[[outlet]]\norigin_m = [0.003, 0.0, 0.0]\nnormal = [1.0, 0.0, 0.0]\n"));
+  REQUIRE(b.c.material_index("alumina_board") == 0);
+  b.sys->run(2000);
+  REQUIRE(b.sys->outlet_events.size() > 10);
+  CHECK(b.sys->outlet_events[0].material == b.c.material_index("carbobead_cp"));
+  CHECK(b.tc->closure_error(*b.sys) < 1e-6);
+}
+
 TEST_CASE("a radiant heater heats the free surface through the coaxial-disk view factor", "[coupling]") {
   Bed b(bed_case(296.15, "[thermal]\nheater_T_K = 1673.15\nheater_radius_m = 0.0445\nheater_distance_m = 0.0572\n"));
   b.sys->run(200);

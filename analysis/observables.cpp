@@ -1,0 +1,153 @@
+#include "observables.hpp"
+#include "io/hdf5_io.hpp"
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace gransol::analysis {
+namespace fs = std::filesystem;
+
+RunData load_run(const std::string& dir) {
+  RunData r;
+  r.dir = dir;
+  std::vector<std::string> files;
+  if (fs::is_directory(dir + "/snapshots"))
+    for (auto& e : fs::directory_iterator(dir + "/snapshots"))
+      if (e.path().extension() == ".h5") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  for (auto& f : files) {
+    auto h = io::H5File::open_read(f);
+    Snapshot s;
+    s.t = h.read_attr_double("time_s");
+    s.pos = h.read_vec3("position");
+    s.vel = h.read_vec3("velocity");
+    s.radius = h.read_doubles("radius");
+    s.mass = h.read_doubles("mass");
+    s.T = h.read_doubles("temperature");
+    if (h.exists("heat_flow_wall")) s.q_wall = h.read_doubles("heat_flow_wall");
+    else s.q_wall.assign(s.radius.size(), 0.0);
+    r.snaps.push_back(std::move(s));
+  }
+  std::ifstream m(dir + "/mass_out.csv");
+  std::string line;
+  std::vector<std::string> head;
+  if (std::getline(m, line)) {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) head.push_back(c);
+  }
+  auto col = [&](const char* n) { return int(std::find(head.begin(), head.end(), n) - head.begin()); };
+  const int ct = col("t_s"), cm = col("mass_kg"), cT = col("temperature_K");
+  while (std::getline(m, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) v.push_back(std::atof(c.c_str()));
+    if (int(v.size()) <= std::max(ct, cm)) continue;
+    r.out.push_back({v[ct], v[cm], cT < int(v.size()) ? v[cT] : NAN});
+  }
+  std::sort(r.out.begin(), r.out.end(), [](auto& a, auto& b) { return a.t < b.t; });
+  return r;
+}
+
+namespace {
+// Per-snapshot value of a section observable; NaN when the section is empty.
+double section_value(const Snapshot& s, const Observation& o, const ObservableSettings& st) {
+  const double x0 = o.x - 0.5 * st.section_m, x1 = o.x + 0.5 * st.section_m;
+  std::vector<size_t> in;
+  for (size_t i = 0; i < s.pos.size(); ++i) {
+    const auto& p = s.pos[i];
+    if (p.x < x0 || p.x >= x1) continue;
+    if (!std::isnan(o.y) && std::fabs(p.y - o.y) > st.y_band_m) continue;
+    in.push_back(i);
+  }
+  if (in.empty()) return NAN;
+  // Sub-cells of the section (x, y) for the bed top and the free surface.
+  std::map<std::pair<long, long>, double> top;
+  auto key = [&](size_t i) {
+    return std::make_pair(long(std::floor(s.pos[i].x / st.subcell_m)), long(std::floor(s.pos[i].y / st.subcell_m)));
+  };
+  for (size_t i : in) {
+    double& h = top[key(i)];
+    h = std::max(h, s.pos[i].z + s.radius[i]);
+  }
+  // Free surface: tops within one diameter of the sub-cell's top (strictly: the layer below a
+  // particle resting on another is not surface).
+  auto surface = [&](size_t i) { return s.pos[i].z + s.radius[i] > top[key(i)] - 2 * s.radius[i]; };
+  const std::string& ob = o.observable;
+  double sum = 0, w = 0;
+  if (ob == "surface_velocity" || ob == "surface_temperature") {
+    for (size_t i : in)
+      if (surface(i)) { sum += ob == "surface_velocity" ? norm(s.vel[i]) : s.T[i]; w += 1; }
+    return w > 0 ? sum / w : NAN;
+  }
+  if (ob == "bed_velocity") {
+    for (size_t i : in) { sum += norm(s.vel[i]); w += 1; }
+    return sum / w;
+  }
+  if (ob == "temperature") {
+    for (size_t i : in)
+      if (std::isnan(o.z) || std::fabs(s.pos[i].z - o.z) <= st.z_band_m) { sum += s.T[i]; w += 1; }
+    return w > 0 ? sum / w : NAN;
+  }
+  double hmean = 0;
+  for (auto& [k, h] : top) hmean += h;
+  hmean /= double(top.size());
+  if (ob == "bed_thickness") return hmean;
+  // Section area: the sub-cells that hold particles (the bed's footprint), m2.
+  const double area = double(top.size()) * st.subcell_m * st.subcell_m;
+  if (ob == "wall_heat_flux") {
+    for (size_t i : in) sum += s.q_wall[i];
+    return sum / area;
+  }
+  double vol = 0, mass = 0, v = 0;
+  for (size_t i : in) {
+    const double r = s.radius[i];
+    vol += 4.0 / 3.0 * M_PI * r * r * r;
+    mass += s.mass[i];
+    v += norm(s.vel[i]);
+  }
+  const double phi = vol / (area * hmean);  // Eq. 3.13
+  if (ob == "volume_fraction") return phi;
+  if (ob == "mass_flux") return (mass / vol) * phi * (v / double(in.size()));  // Eq. 3.12: rho phi v
+  return NAN;
+}
+}  // namespace
+
+double model_value(const RunData& run, const Observation& o, const ObservableSettings& st) {
+  if (o.observable == "mass_out") {
+    double m = 0;
+    for (auto& e : run.out) {
+      if (e.t > o.t) break;
+      m += e.mass;
+    }
+    return m;
+  }
+  if (o.observable == "outlet_temperature") {
+    double mT = 0, m = 0;
+    for (auto& e : run.out)
+      if (e.t > o.t - st.outlet_window_s && e.t <= o.t) { mT += e.mass * e.T; m += e.mass; }
+    return m > 0 ? mT / m : NAN;
+  }
+  // Snapshots in the window (the nearest one when the window is 0 or holds none).
+  std::vector<const Snapshot*> use;
+  for (auto& s : run.snaps)
+    if (std::fabs(s.t - o.t) <= st.window_s + 1e-9) use.push_back(&s);
+  if (use.empty()) {
+    const Snapshot* best = nullptr;
+    for (auto& s : run.snaps)
+      if (!best || std::fabs(s.t - o.t) < std::fabs(best->t - o.t)) best = &s;
+    if (best) use.push_back(best);
+  }
+  double sum = 0;
+  int n = 0;
+  for (auto* s : use) {
+    const double v = section_value(*s, o, st);
+    if (!std::isnan(v)) { sum += v; ++n; }
+  }
+  return n > 0 ? sum / n : NAN;
+}
+
+}  // namespace gransol::analysis

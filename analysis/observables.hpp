@@ -1,0 +1,38 @@
+#pragma once
+// The observables of observations.hpp computed from a run directory (snapshots/*.h5 and
+// mass_out.csv), in the plane frame the cases use (x down the slope, z normal to the plane at
+// z = 0). Each observation averages the snapshots within +-window_s of its time.
+#include "observations.hpp"
+#include "dem/vec3.hpp"
+#include <string>
+#include <vector>
+
+namespace gransol::analysis {
+
+struct Snapshot {
+  double t = 0;  // s
+  std::vector<dem::Vec3> pos, vel;            // m, m/s
+  std::vector<double> radius, mass, T, q_wall;  // m, kg, K, W (heat from walls into the particle)
+};
+struct OutletRecord { double t, mass, T; };  // s, kg, K
+
+struct RunData {
+  std::string dir;
+  std::vector<Snapshot> snaps;
+  std::vector<OutletRecord> out;  // sorted by time
+};
+RunData load_run(const std::string& dir);
+
+struct ObservableSettings {
+  double window_s = 0.0;         // half-width of the snapshot averaging window (s); 0: nearest snapshot
+  double section_m = 5e-3;       // section length along x (Appendix A.4's 5 mm sections)
+  double y_band_m = 1e-3;        // half-width of the lateral band when y is given
+  double z_band_m = 0.25e-3;     // half-width of the layer when z is given (temperature)
+  double subcell_m = 1e-3;       // sub-cell size for the free surface and the bed top
+  double outlet_window_s = 0.02; // outlet_temperature: particles leaving in (t - this, t]
+};
+
+// The model's value of one observation. Returns NaN where the run has no particle there.
+double model_value(const RunData& run, const Observation& o, const ObservableSettings& s);
+
+}  // namespace gransol::analysis

@@ -1,0 +1,217 @@
+// The diagnosis's parts, each against a planted answer: the observation reader (good and bad
+// files), observables of a hand-built run, the gap statistics, and the effect library.
+#include "analysis/gap.hpp"
+#include "analysis/observables.hpp"
+#include "analysis/observations.hpp"
+#include "app/case.hpp"
+#include "app/effects.hpp"
+#include <catch2/catch.hpp>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+using namespace gransol;
+using namespace gransol::analysis;
+
+namespace {
+ObservationLimits box() {
+  ObservationLimits L;
+  for (int d = 0; d < 3; ++d) { L.lo[d] = 0; L.hi[d] = 0.03; }
+  L.t_end = 0.2;
+  return L;
+}
+std::string error_of(const std::string& text) {
+  try { parse_observations_csv(text, "obs.csv", box()); } catch (const ObservationError& e) { return e.what(); }
+  return "";
+}
+const char* kHead = "observable,t,x,y,z,value,sigma\n";
+}  // namespace
+
+TEST_CASE("observations: a valid file reads with empty coordinates as NaN", "[analysis][observations]") {
+  const auto o = parse_observations_csv(std::string(kHead) + "# comment\nsurface_velocity,0.1,0.01,,,0.31,0.011\nmass_out,0.2,,,,1e-4,2e-6\n",
+                                        "obs.csv", box());
+  REQUIRE(o.size() == 2);
+  CHECK(o[0].observable == "surface_velocity");
+  CHECK(o[0].x == 0.01);
+  CHECK(std::isnan(o[0].y));
+  CHECK(o[0].line == 3);
+  CHECK(o[1].value == 1e-4);
+}
+
+TEST_CASE("observations: bad input names the file and line", "[analysis][observations][badinput]") {
+  CHECK_THAT(error_of(std::string(kHead) + "surface_speed,0.1,0.01,,,0.3,0.01\n"),
+             Catch::Contains("obs.csv:2") && Catch::Contains("unknown observable 'surface_speed'"));
+  CHECK_THAT(error_of(std::string(kHead) + "surface_velocity,0.1,0.05,,,0.3,0.01\n"),
+             Catch::Contains("obs.csv:2") && Catch::Contains("outside the case's domain"));
+  CHECK_THAT(error_of(std::string(kHead) + "surface_velocity,0.1,0.01,,,0.3,0\n"), Catch::Contains("obs.csv:2") && Catch::Contains("sigma must be > 0"));
+  CHECK_THAT(error_of(std::string(kHead) + "surface_velocity,0.1,0.01,,,0.3,\n"), Catch::Contains("obs.csv:2") && Catch::Contains("'sigma' is empty"));
+  CHECK_THAT(error_of(std::string(kHead) + "surface_velocity,0.5,0.01,,,0.3,0.01\n"), Catch::Contains("beyond the run's end"));
+  CHECK_THAT(error_of(std::string(kHead) + "\nbed_thickness,0.1,,,,0.002,1e-4\n"), Catch::Contains("obs.csv:3") && Catch::Contains("needs x"));
+  CHECK_THAT(error_of(std::string(kHead) + "mass_out,0.1,,,,abc,1e-4\n"), Catch::Contains("'value' = 'abc' is not a number"));
+  CHECK_THAT(error_of(std::string(kHead) + "mass_out,0.1,,,1e-4\n"), Catch::Contains("expected 7 columns"));
+  CHECK_THAT(error_of("observable,time,x,y,z,value,sigma\n"), Catch::Contains("obs.csv:1") && Catch::Contains("expected 't'"));
+  CHECK_THAT(error_of(kHead), Catch::Contains("no observations"));
+}
+
+TEST_CASE("observables: mass out, outlet temperature and section values of a hand-built run", "[analysis][observables]") {
+  RunData r;
+  r.out = {{0.05, 1e-6, 1000}, {0.10, 2e-6, 1010}, {0.15, 3e-6, 1040}};
+  Snapshot s;
+  s.t = 0.1;
+  // Two stacked particles in one sub-cell of the section at x = 10 mm, and one outside it.
+  const double R = 2e-4, m = 1e-7;
+  s.pos = {{0.0101, 0.0015, R}, {0.0101, 0.0015, 3 * R}, {0.02, 0.0015, R}};
+  s.vel = {{0.1, 0, 0}, {0.3, 0, 0}, {1, 0, 0}};
+  s.radius = {R, R, R};
+  s.mass = {m, m, m};
+  s.T = {900, 1000, 500};
+  s.q_wall = {-0.5, 0, 0};
+  r.snaps = {s};
+  ObservableSettings st;
+  auto val = [&](const char* ob, double t, double x = NAN, double z = NAN) {
+    Observation o;
+    o.observable = ob; o.t = t; o.x = x; o.z = z; o.sigma = 1;
+    return model_value(r, o, st);
+  };
+  CHECK(val("mass_out", 0.12) == Approx(3e-6));
+  CHECK(val("outlet_temperature", 0.15) == Approx(1040));  // leaving in (0.13, 0.15]
+  st.outlet_window_s = 0.06;
+  CHECK(val("outlet_temperature", 0.15) == Approx((2e-6 * 1010 + 3e-6 * 1040) / 5e-6));  // (0.09, 0.15]
+  st.outlet_window_s = 0.02;
+  CHECK(val("surface_velocity", 0.1, 0.01) == Approx(0.3));      // only the top particle is within 2r of the top
+  CHECK(val("bed_velocity", 0.1, 0.01) == Approx(0.2));
+  CHECK(val("bed_thickness", 0.1, 0.01) == Approx(4 * R));
+  CHECK(val("temperature", 0.1, 0.01, R) == Approx(900));         // the bottom layer
+  CHECK(val("temperature", 0.1, 0.01) == Approx(950));
+  CHECK(val("wall_heat_flux", 0.1, 0.01) == Approx(-0.5 / 1e-6));  // one 1 mm x 1 mm sub-cell
+  const double phi = 2 * (4.0 / 3.0 * M_PI * R * R * R) / (1e-6 * 4 * R);
+  CHECK(val("volume_fraction", 0.1, 0.01) == Approx(phi));
+  CHECK(std::isnan(val("surface_velocity", 0.1, 0.027)));          // no particle there
+}
+
+namespace {
+// A planted gap: 60 points, signature A scales linearly with strength, B and C unrelated.
+struct Planted {
+  std::vector<GapPoint> pts;
+  std::vector<Candidate> cands;
+};
+Planted plant(double true_strength, bool use_effect, uint64_t seed) {
+  std::mt19937_64 g(seed);
+  std::normal_distribution<double> n(0, 1);
+  Planted P;
+  Candidate A{"A", {0.5, 1.0}, {}}, B{"B", {1.0}, {}}, C{"C", {0.5, 1.0}, {}};
+  std::vector<double> a1, b1, c1;
+  for (int i = 0; i < 60; ++i) {
+    a1.push_back(i < 30 ? 4.0 : 0.0);
+    b1.push_back(i % 2 ? 3.0 : -3.0);
+    c1.push_back(i >= 30 ? 3.0 : 0.0);
+  }
+  auto half = [](std::vector<double> v) { for (double& x : v) x *= 0.5; return v; };
+  A.sig = {half(a1), a1};
+  B.sig = {b1};
+  C.sig = {half(c1), c1};
+  for (int i = 0; i < 60; ++i) {
+    GapPoint p;
+    p.base = 10;
+    p.sigma = 1;
+    p.spread = 0;
+    p.obs = p.base + (use_effect ? true_strength * a1[i] : 0.0) + n(g);
+    p.observable = i < 30 ? "surface_velocity" : "temperature";
+    p.region = i % 3 ? "x 0-15 mm" : "x 15-30 mm";
+    p.window = "steady";
+    P.pts.push_back(p);
+  }
+  P.cands = {A, B, C};
+  return P;
+}
+}  // namespace
+
+TEST_CASE("gap: signature interpolation is linear in strength through zero", "[analysis][gap]") {
+  Candidate c{"A", {0.5, 1.0}, {{1.0}, {3.0}}};
+  CHECK(signature_at(c, 0.25)[0] == Approx(0.5));
+  CHECK(signature_at(c, 0.75)[0] == Approx(2.0));
+  CHECK(signature_at(c, 2.0)[0] == Approx(3.0));  // clamped at the last level
+}
+
+TEST_CASE("gap: a planted effect is ranked first, its strength and shrinkage recovered", "[analysis][gap]") {
+  const Planted P = plant(0.7, true, 3);
+  const auto u = combined_uncertainty(P.pts, 3);
+  const Fit a = fit_candidate(P.cands[0], P.pts, u), b = fit_candidate(P.cands[1], P.pts, u), c = fit_candidate(P.cands[2], P.pts, u);
+  // Least squares with unit noise: sd(strength) = 1 / |signature at strength 1| = 1 / sqrt(30 * 16).
+  const double sd = 1.0 / std::sqrt(30.0 * 16.0);
+  CHECK(a.strength == Approx(0.7).margin(3 * sd));
+  CHECK(a.removed > b.removed);
+  CHECK(a.removed > c.removed);
+  // Expected cosine: |signal| / sqrt(|signal|^2 + |noise|^2) = sqrt(235 / (235 + 60)) = 0.89.
+  CHECK(a.cosine > 0.8);
+  Thresholds t;
+  CHECK(gap_significant(a.chi2_before, P.pts.size(), t));
+  CHECK_FALSE(gap_significant(a.chi2_after, P.pts.size(), t));
+  // Where: the planted signature lives in the surface-velocity half.
+  std::vector<double> base(P.pts.size(), 10.0);
+  const auto sh = gap_shares(base, P.pts, u, 0);
+  CHECK(sh[0].label == "surface_velocity");
+  CHECK(sh[0].fraction > 0.8);  // expected (235 + 30) / (235 + 60) = 0.90
+}
+
+TEST_CASE("gap: pure noise is not a significant gap", "[analysis][gap]") {
+  int sig = 0;
+  for (uint64_t s = 1; s <= 20; ++s) {
+    const Planted P = plant(0, false, s);
+    const auto u = combined_uncertainty(P.pts, 3);
+    std::vector<double> base(P.pts.size(), 10.0);
+    sig += gap_significant(chi2(base, P.pts, u), P.pts.size(), Thresholds{});
+  }
+  CHECK(sig == 0);
+}
+
+TEST_CASE("gap: two planted effects are found as a pair", "[analysis][gap]") {
+  Planted P = plant(0.6, true, 5);
+  for (size_t i = 0; i < P.pts.size(); ++i) P.pts[i].obs += 0.8 * P.cands[2].sig[1][i];
+  const auto u = combined_uncertainty(P.pts, 3);
+  const Fit pr = fit_pair(P.cands[0], P.cands[2], P.pts, u);
+  // The two signatures do not overlap: sd = 1 / sqrt(30 * 16) and 1 / sqrt(30 * 9); 3 sd margins.
+  CHECK(pr.strength == Approx(0.6).margin(3 / std::sqrt(30.0 * 16.0)));
+  CHECK(pr.strength_b == Approx(0.8).margin(3 / std::sqrt(30.0 * 9.0)));
+  CHECK_FALSE(gap_significant(pr.chi2_after, P.pts.size(), Thresholds{}));
+}
+
+TEST_CASE("effects: overlays on the diagnosis baseline, and what does not apply", "[analysis][effects]") {
+  std::ifstream f(std::string(GRANSOL_SOURCE_DIR) + "/cases/diagnosis/baseline.toml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  const std::string name = std::string(GRANSOL_SOURCE_DIR) + "/cases/diagnosis/baseline.toml";
+  app::EffectSettings st;
+  for (const auto& e : app::builtin_effects()) {
+    const auto o = app::make_overlay(e, text, name, e.levels.back(), st);
+    INFO(e.name << ": " << o.not_applicable);
+    CHECK(o.not_applicable.empty());  // every effect of the library applies to the baseline
+  }
+  // The polydispersity overlay removes the single diameter and names the mix.
+  auto lib = app::builtin_effects();
+  auto poly = *std::find_if(lib.begin(), lib.end(), [](auto& e) { return e.name == "polydispersity"; });
+  const auto o = app::make_overlay(poly, text, name, 1.0, st);
+  const auto c = app::load_case_text(app::apply_overlay(text, name, o.sets, o.unsets), "poly");
+  CHECK(c.inserts[0].dist.diameters.size() == 4);
+  // Without [thermal], the thermal effects are reported as not applicable, with the reason.
+  const std::string cold = app::apply_overlay(text, name, {"thermal.enabled=false"}, {});
+  auto gas = *std::find_if(lib.begin(), lib.end(), [](auto& e) { return e.name == "gas_gap_conduction"; });
+  CHECK_THAT(app::make_overlay(gas, cold, name, 1.0, st).not_applicable, Catch::Contains("no heat transfer"));
+  // Already in the case: not applicable either.
+  const std::string with_coh = app::apply_overlay(text, name, {"contact.cohesion_bond_number=0.5"}, {});
+  auto coh = *std::find_if(lib.begin(), lib.end(), [](auto& e) { return e.name == "cohesion"; });
+  CHECK_THAT(app::make_overlay(coh, with_coh, name, 1.0, st).not_applicable, Catch::Contains("already"));
+}
+
+TEST_CASE("effects: a user overlay file is read and checked", "[analysis][effects][badinput]") {
+  const std::string p = "test_user_effect.toml";
+  { std::ofstream f(p); f << "[effect]\nname = \"stiffer\"\nset = [\"materials.E_scale={s}\"]\nstrength_levels = [1e-4, 2e-4]\n"; }
+  const auto e = app::read_effect_file(p);
+  CHECK(e.name == "stiffer");
+  CHECK(e.has_strength());
+  { std::ofstream f(p); f << "[effect]\nname = \"x\"\nset = [\"materials.E_scale\"]\n"; }
+  CHECK_THROWS_WITH(app::read_effect_file(p), Catch::Contains("is not key=value"));
+  { std::ofstream f(p); f << "[effect]\nname = \"x\"\nsett = [\"a.b=1\"]\n"; }
+  CHECK_THROWS_WITH(app::read_effect_file(p), Catch::Contains("sett"));
+}
