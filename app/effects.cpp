@@ -29,7 +29,7 @@ std::vector<Effect> builtin_effects() {
   add("thermal_expansion", "radii follow temperature by the linear expansion coefficient (Table 2.7 basis, +0.18% at 800 C)", {1.0});
   add("air_drag", "still-air drag on every particle (Schiller-Naumann), air at the ambient temperature", {1.0});
   add("radiation", "radiation to the surroundings from the free surface and through the bed (Eq. 3.8-3.9; Damkoehler)", {1.0});
-  add("cohesion", "constant-force cohesion while in contact (agglomeration at high temperature); strength: Bond number", {0.5, 1.0},
+  add("cohesion", "constant-force cohesion while in contact (agglomeration at high temperature); strength: Bond number", {1.0, 2.0},
       "cohesion_bond_number", "-");
   return v;
 }

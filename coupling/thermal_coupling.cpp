@@ -251,7 +251,7 @@ void ThermalCoupling::advance(DemSystem& sys, double dt) {
     T_max_ = std::max(T_max_, T[i]);
   }
   if (opt.two_way) refresh_properties(sys);
-  sys.sync_ghost_properties();
+  sys.sync_ghost_properties(opt.two_way);
   closure_last_ = closure_error(sys);
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -109,7 +109,7 @@ void DemSystem::refresh_pair_constants() {
   }
 }
 
-void DemSystem::sync_ghost_properties() {
+void DemSystem::sync_ghost_properties(bool mechanics_changed) {
   const size_t nl = p.n_local, ng = ghost_owner_.size();
   for (size_t g = 0; g < ng; ++g) {
     const uint32_t o = ghost_owner_[g];
@@ -118,9 +118,10 @@ void DemSystem::sync_ghost_properties() {
     p.compl_n[nl + g] = p.compl_n[o];
     p.compl_t[nl + g] = p.compl_t[o];
   }
+  if (!mechanics_changed) return;  // temperatures only: contacts and the energy check unaffected
   refresh_pair_constants();  // radii and compliances may have changed
   // Changed radii (thermal expansion) and stiffnesses do work on the contacts: a source the energy
-  // check cannot see, so its baseline restarts here.
+  // check cannot see, so its baseline restarts here (two-way coupling only).
   energy_last_ = NAN;
   energy_sources_ = 0;
 }

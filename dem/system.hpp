@@ -139,8 +139,10 @@ public:
   int64_t next_id() const { return next_id_; }
   void set_next_id(int64_t n) { next_id_ = n; }
 
-  // Refresh ghost copies of per-particle properties after a module changed them (radius, T, compliances).
-  void sync_ghost_properties();
+  // Refresh ghost copies of per-particle properties after a module changed them (radius, T,
+  // compliances). mechanics_changed = false when only temperatures changed (one-way coupling):
+  // then the pair constants stay and the energy check keeps its baseline.
+  void sync_ghost_properties(bool mechanics_changed = true);
   // Recomputes the per-pair contact constants (E*, G*, R*, damping prefactors) from particle properties.
   void refresh_pair_constants();
   // Copies particle positions etc. to ghosts (done each step; public for tests).

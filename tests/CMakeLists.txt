@@ -31,3 +31,9 @@ add_test(NAME diagnose_selfcheck_small
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_selfcheck.py $<TARGET_FILE:gransol>
                  ${CMAKE_SOURCE_DIR}/cases/diagnosis/selfcheck_small.toml ${CMAKE_CURRENT_BINARY_DIR}/selfcheck_small)
 set_tests_properties(diagnose_selfcheck_small PROPERTIES LABELS diagnosis TIMEOUT 1200 RUN_SERIAL TRUE ENVIRONMENT "OMP_NUM_THREADS=1")
+# gransol diagnose refuses a bad observation file before any run, naming file and line.
+add_test(NAME diagnose_refuses_bad_observations
+         COMMAND $<TARGET_FILE:gransol> diagnose ${CMAKE_SOURCE_DIR}/cases/diagnosis/diagnose_incline_23C.toml
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/diag_bad --observations ${CMAKE_SOURCE_DIR}/cases/diagnosis/examples/figure2_12_piv_template.csv)
+set_tests_properties(diagnose_refuses_bad_observations PROPERTIES WILL_FAIL FALSE
+  PASS_REGULAR_EXPRESSION "figure2_12_piv_template.csv:8: column 'value' is empty")
