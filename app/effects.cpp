@@ -1,6 +1,8 @@
 #include "effects.hpp"
 #include "case.hpp"
 #include "checked_toml.hpp"
+#include "materials/library.hpp"
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -25,7 +27,7 @@ std::vector<Effect> builtin_effects() {
   add("gas_gap_conduction", "particle-fluid-particle and particle-fluid-wall conduction through the gas lens (thermal/heat_paths.hpp)", {1.0});
   add("side_wall_friction", "the side wall gets sliding friction (frictionless in the baseline); strength: particle-wall mu_s", {0.5, 1.016},
       "mu_s", "-");
-  add("polydispersity", "the measured size mix (Table 3.8) replaces the mean diameter", {1.0});
+  add("polydispersity", "the measured size mix (Table 3.8) replaces the mean diameter (dt scaled by d_min / d_mean to keep dt / t_R)", {1.0});
   add("thermal_expansion", "radii follow temperature by the linear expansion coefficient (Table 2.7 basis, +0.18% at 800 C)", {1.0});
   add("air_drag", "still-air drag on every particle (Schiller-Naumann), air at the ambient temperature", {1.0});
   add("radiation", "radiation to the surroundings from the free surface and through the bed (Eq. 3.8-3.9; Damkoehler)", {1.0});
@@ -150,6 +152,23 @@ Overlay make_overlay(const Effect& e, const std::string& case_text, const std::s
         }
     }
     if (!any) o.not_applicable = "no insertion region uses a single diameter";
+    // The mix's smallest particles have a shorter Rayleigh time (t_R ~ R): the time step shrinks
+    // by d_min / d_single so that dt / t_R of the smallest particle stays what the case chose for
+    // its single diameter (the mix at the case's dt was found unstable: 20% overlaps).
+    if (any) {
+      double d_single = INFINITY;
+      for (auto& in : root.at("insert").as_array()) d_single = std::min(d_single, num_at(in, "diameter_m", INFINITY));
+      double d_min = INFINITY;
+      try {
+        const auto sd = toml::parse(materials::MaterialLibrary::default_dir() + "/size_distributions.toml");
+        if (sd.contains("discrete") && sd.at("discrete").contains(st.distribution))
+          for (double d : toml::find<std::vector<double>>(sd.at("discrete").at(st.distribution), "d_m")) d_min = std::min(d_min, d);
+      } catch (const std::exception&) {
+      }
+      const double dt = root.contains("run") ? num_at(root.at("run"), "dt_s", NAN) : NAN;
+      if (std::isfinite(d_min) && std::isfinite(d_single) && d_min < d_single && std::isfinite(dt))
+        o.sets.push_back("run.dt_s=" + fmt(dt * d_min / d_single));
+    }
   } else if (n == "thermal_expansion") {
     if (need_thermal() && coupling == "two_way" && flag_at(root, "thermal", "thermal_expansion", true))
       o.not_applicable = "thermal expansion is already on";

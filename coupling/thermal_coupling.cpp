@@ -250,7 +250,10 @@ void ThermalCoupling::advance(DemSystem& sys, double dt) {
     T_min_ = std::min(T_min_, T[i]);
     T_max_ = std::max(T_max_, T[i]);
   }
-  if (opt.two_way) refresh_properties(sys);
+  if (opt.two_way) {
+    sys.begin_property_change();
+    refresh_properties(sys);
+  }
   sys.sync_ghost_properties(opt.two_way);
   closure_last_ = closure_error(sys);
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

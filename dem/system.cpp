@@ -120,10 +120,21 @@ void DemSystem::sync_ghost_properties(bool mechanics_changed) {
   }
   if (!mechanics_changed) return;  // temperatures only: contacts and the energy check unaffected
   refresh_pair_constants();  // radii and compliances may have changed
-  // Changed radii (thermal expansion) and stiffnesses do work on the contacts: a source the energy
-  // check cannot see, so its baseline restarts here (two-way coupling only).
-  energy_last_ = NAN;
-  energy_sources_ = 0;
+  // Changed radii (thermal expansion) and stiffnesses do work on the contacts: booked as a source
+  // when the energy before the change is known (the overlaps are those of the last force
+  // evaluation, so the expansion's own overlap change, ~alpha R dT per update, is not seen: 1e-3
+  // of the elastic energy per K); otherwise the check restarts its baseline.
+  if (std::isfinite(energy_before_change_) && !need_rebuild_) energy_sources_ += mechanical_energy() - energy_before_change_;
+  else { energy_last_ = NAN; energy_sources_ = 0; }
+  energy_before_change_ = NAN;
+}
+
+void DemSystem::begin_property_change() {
+  energy_before_change_ = settings.energy_growth_tolerance > 0 && !need_rebuild_ && std::isfinite(energy_last_) ? mechanical_energy() : NAN;
+}
+
+double DemSystem::mechanical_energy() {
+  return kinetic_energy() + rotational_energy() + elastic_energy() + potential_energy_gravity();
 }
 
 namespace {

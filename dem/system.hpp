@@ -143,6 +143,12 @@ public:
   // compliances). mechanics_changed = false when only temperatures changed (one-way coupling):
   // then the pair constants stay and the energy check keeps its baseline.
   void sync_ghost_properties(bool mechanics_changed = true);
+  // Call before a module changes radii or compliances (two-way coupling): the mechanical energy
+  // then, so sync_ghost_properties(true) books the change as a source and the energy check goes on
+  // (without it, the check restarts its baseline).
+  void begin_property_change();
+  // Kinetic + rotational + gravitational + elastic (incl. cohesion) energy (J); lists must be valid.
+  double mechanical_energy();
   // Recomputes the per-pair contact constants (E*, G*, R*, damping prefactors) from particle properties.
   void refresh_pair_constants();
   // Copies particle positions etc. to ghosts (done each step; public for tests).
@@ -171,6 +177,7 @@ private:
   int64_t next_id_ = -1;
   double energy_last_ = NAN;      // mechanical energy at the last stability check (J)
   double energy_sources_ = 0;     // energy brought in by inserted particles since then, minus that taken out (J)
+  double energy_before_change_ = NAN;  // mechanical energy before a property change (begin_property_change)
   bool forces_valid_ = false;
   bool do_kick_ = true;
   mutable double last_max_overlap_ = 0;

@@ -10,7 +10,10 @@
   (Sullivan & Sabersky, Int. J. Heat Mass Transf. 18 (1975) 97): 1/h = chi d / (2 k_g) + 1/h_bed,
   h_bed = (2/sqrt(pi)) sqrt(k rho c_p U / L), with chi = 0.085 (their fitted wall-gap parameter);
 - the energy balance (heat by path from summary.json).
-Usage: heated_report.py RUN_DIR [--wall-T K] [--strip x0 x1]
+- steady state: t_s where the outlet rate first stays within 10% of its final-half mean, the steady
+  mass flow (trendline of Eq. 3.11 after t_s; kg/s for the modelled strip), and the mixing-cup
+  outlet temperature over the steady window only.
+Usage: heated_report.py RUN_DIR [--wall-T K] [--strip x0 x1] [--from T]
 """
 import argparse, csv, glob, json, os
 import numpy as np
@@ -22,7 +25,8 @@ import matplotlib.pyplot as plt
 ap = argparse.ArgumentParser()
 ap.add_argument("dir")
 ap.add_argument("--wall-T", type=float, default=1073.15)
-ap.add_argument("--strip", type=float, nargs=2, default=[0.02, 0.06])
+ap.add_argument("--strip", type=float, nargs=2, default=[0.015, 0.035])
+ap.add_argument("--from", dest="t_from", type=float, default=None, help="start of the steady window, s (default: t_s)")
 ap.add_argument("--width", type=float, default=0.005, help="strip width across the flow, m")
 a = ap.parse_args()
 d = a.dir
@@ -33,6 +37,28 @@ if rows:
     rep["outlet_mixing_cup_T_K"] = float((m * T).sum() / m.sum())
     rep["outlet_T_spread_K"] = float(np.sqrt((m * (T - rep["outlet_mixing_cup_T_K"]) ** 2).sum() / m.sum()))
     rep["outlet_mass_kg"] = float(m.sum())
+    t = np.array([float(r["t_s"]) for r in rows])
+    t_end = json.load(open(os.path.join(d, "summary.json")))["observables"]["t_end_s"]
+    # Outlet rate in 10 ms bins; t_s: first bin after which every bin stays within 10% of the mean
+    # rate of the second half of the run.
+    bins = np.arange(0.0, t_end + 1e-9, 0.01)
+    rate = np.histogram(t, bins=bins, weights=m)[0] / 0.01
+    half = rate[len(rate) // 2:].mean()
+    ts = None
+    for k in range(len(rate)):
+        if half > 0 and np.all(np.abs(rate[k:] - half) <= 0.1 * half + 2 * np.sqrt(half * 1e-7 / 0.01)):
+            ts = bins[k]; break
+    rep["t_steady_s"] = float(ts) if ts is not None else None
+    t0 = a.t_from if a.t_from is not None else (ts if ts is not None else 0.5 * t_end)
+    sel = t >= t0
+    rep["steady_window_s"] = [float(t0), float(t_end)]
+    if sel.sum() > 10:
+        cm = np.cumsum(m)
+        b1, b0 = np.polyfit(t[sel], cm[sel], 1)
+        rep["steady_mass_flow_kg_s"] = float(b1)
+        rep["beta0_kg"] = float(b0)
+        rep["outlet_mixing_cup_T_steady_K"] = float((m[sel] * T[sel]).sum() / m[sel].sum())
+        rep["outlet_T_spread_steady_K"] = float(np.sqrt((m[sel] * (T[sel] - rep["outlet_mixing_cup_T_steady_K"]) ** 2).sum() / m[sel].sum()))
 snaps = sorted(glob.glob(os.path.join(d, "snapshots", "snap_*.h5")))
 S = []
 for f in snaps[len(snaps) // 2:]:
@@ -79,5 +105,8 @@ if S:
     fig.savefig(os.path.join(d, "plots", "heated_plane.png"), dpi=120)
 summ = json.load(open(os.path.join(d, "summary.json")))["observables"]
 rep["heat_by_path_J"] = {k: v for k, v in summ.items() if k.startswith("heat_")}
+for k in ("thermal_closure_rel", "thermal_enthalpy_in_J", "thermal_enthalpy_out_J"):
+    if k in summ:
+        rep[k] = summ[k]
 json.dump(rep, open(os.path.join(d, "heated_report.json"), "w"), indent=1)
 print(json.dumps({k: v for k, v in rep.items() if not isinstance(v, list)}, indent=1))

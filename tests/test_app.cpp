@@ -54,7 +54,7 @@ struct Bed {
   Case c;
   std::unique_ptr<dem::DemSystem> sys;
   std::unique_ptr<coupling::ThermalCoupling> tc;
-  explicit Bed(const std::string& text) : c(load_case_text(text, "bed.toml")) {
+  explicit Bed(const std::string& text, const std::vector<std::string>& sets = {}) : c(load_case_text(text, "bed.toml", sets)) {
     sys = std::make_unique<dem::DemSystem>(build_system(c));
     std::mt19937_64 rng(7);
     dem::SizeSampler s(c.inserts[0].dist);
@@ -113,6 +113,20 @@ TEST_CASE("enthalpy books close when hot particles leave through an outlet (wall
   REQUIRE(b.sys->outlet_events.size() > 10);
   CHECK(b.sys->outlet_events[0].material == b.c.material_index("carbobead_cp"));
   CHECK(b.tc->closure_error(*b.sys) < 1e-6);
+}
+
+TEST_CASE("the energy check keeps watching through two-way coupling updates", "[coupling][reliability]") {
+  // A two-way coupled hot bed: stiffness and radii change at every update (every 5 steps, more
+  // often than the check every 10). Energy injected behind the books' back (every velocity
+  // doubled plus 0.05 m/s) must still be caught; before, each update restarted the check's
+  // baseline, so it never saw anything in a coupled run.
+  const std::string th = "[thermal]\ncoupling = \"two_way\"\ncoupling_interval_steps = 5\n";
+  Bed b(bed_case(1073.15, th), {"contact.check_every=10"});
+  CHECK_NOTHROW(b.sys->run(200));  // the updates themselves are booked: no false alarm
+  for (size_t i = 0; i < b.sys->p.n_local; ++i) b.sys->p.vel[i] = b.sys->p.vel[i] * 2.0 + dem::Vec3{0.05, 0, 0};
+  std::string what;
+  try { b.sys->run(40); } catch (const dem::InstabilityError& e) { what = e.what(); }
+  CHECK_THAT(what, Catch::Contains("mechanical energy grew"));
 }
 
 TEST_CASE("a radiant heater heats the free surface through the coaxial-disk view factor", "[coupling]") {

@@ -2,10 +2,13 @@
 """Writes the heated-plane coupled cases (the thesis's future work, section 4.2) in quick form.
 
 Quick geometry (every reduction listed; docs/cases/heated_plane.md): a 5 mm periodic strip across
-the width of the Chapter 3 plane (no side wall), a 80 mm long alumina plane at 27.3 degrees (plane
+the width of the Chapter 3 plane (no side wall), a 50 mm long alumina plane at 27.3 degrees (plane
 frame: x down the slope, z normal), a resin back wall at x = 0, particles of the Table 3.8 region-1
-mix topped up every 20 ms in a 10 mm inlet box at phi = 0.5 with 0.1 m/s, an outlet at x = 80 mm,
-E / 1000 (Table 2.3: ~1% on the mean velocity), 0.3 s of flow. Full form: the Chapter 3 geometry
+mix topped up every 20 ms in a 10 mm inlet box at phi = 0.5 with 0.1 m/s, an outlet at x = 50 mm,
+E / 1e4 (Table 2.3: E moves the mean velocity by ~1% per 20%; here the reduction is checked against
+E / 1e3 in docs), dt = 2 us (16% of the smallest particle's Rayleigh time), an overlap limit of 10%
+of a radius (soft contacts), 0.4 s of flow (steady after about 0.2 s). Heated window (strip or
+flux) from x = 15 to 35 mm. Full form: the Chapter 3 geometry
 of cases/incline_hightemp with the same [thermal] tables (see docs for its cost).
 Variants: coupling = two_way | one_way | off (the fixed-temperature run).
 """
@@ -15,10 +18,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 CASES = {
     # name: (particle T K, floor bc lines, thermal extra lines)
     "hot_particles": (1073.15, ['thermal_bc = "temperature"', "temperature_K = 296.15"], []),
-    "heated_strip": (296.15, ['thermal_bc = "strip"', "temperature_K = 296.15", "strip_x0_m = 0.02", "strip_x1_m = 0.06",
+    "heated_strip": (296.15, ['thermal_bc = "strip"', "temperature_K = 296.15", "strip_x0_m = 0.015", "strip_x1_m = 0.035",
                               "strip_T_K = 1073.15"], []),
     "irradiated": (296.15, ['thermal_bc = "adiabatic"', "temperature_K = 296.15"],
-                   ["incident_flux_W_m2 = 600e3          # 600 kW/m2 on the free surface", "flux_x0_m = 0.02", "flux_x1_m = 0.06"]),
+                   ["incident_flux_W_m2 = 600e3          # 600 kW/m2 on the free surface", "flux_x0_m = 0.015", "flux_x1_m = 0.035"]),
 }
 
 
@@ -28,21 +31,22 @@ def write(name, coupling):
         f"# Heated plane, quick: {name}, coupling {coupling}. Written by make_cases.py.",
         "[run]",
         f'name = "heated_plane_quick_{name}_{coupling}"',
-        "duration_s = 0.3",
-        "dt_s = 5e-7",
+        "duration_s = 0.4",
+        "dt_s = 2e-6",
         "seed = 1",
         "[output]",
         "timeseries_interval_s = 0.005",
-        "snapshot_interval_s = 0.05",
+        "snapshot_interval_s = 0.02",
         "[materials]",
         f"temperature_K = {Tp}            # properties of the inlet temperature (Tables 3.4-3.5)",
-        "E_scale = 1e-3",
+        "E_scale = 1e-4",
         "[contact]",
         'rolling = "cdt"',
         "skin_m = 117.8e-6",
+        "max_overlap_fraction = 0.1         # soft contacts (E / 1e4)",
         "[domain]",
         "lo_m = [-0.001, 0.0, -0.001]",
-        "hi_m = [0.085, 0.005, 0.03]",
+        "hi_m = [0.055, 0.005, 0.03]",
         "periodic = [false, true, false]",
         "incline_deg = 27.3",
         "[[wall]]",
@@ -69,16 +73,16 @@ def write(name, coupling):
         'distribution = "table3_8_region1"',
         f"temperature_K = {Tp}",
         "[[outlet]]",
-        "origin_m = [0.08, 0.0, 0.0]",
+        "origin_m = [0.05, 0.0, 0.0]",
         "normal = [1.0, 0.0, 0.0]",
     ]
     if coupling != "off":
         L += [
             "[thermal]",
             f'coupling = "{coupling}"',
-            "coupling_interval_steps = 100    # 50 us",
+            "coupling_interval_steps = 24     # 48 us (the 4x refinement check uses 6)",
             "ambient_T_K = 296.15",
-            "real_E_scale = 1000.0            # contact radii corrected back to the real E (Morris et al.)",
+            "real_E_scale = 1e4               # contact radii corrected back to the real E (Morris et al.)",
         ] + extra
     with open(os.path.join(HERE, f"quick_{name}_{coupling.replace('_', '')}.toml"), "w") as f:
         f.write("\n".join(L) + "\n")

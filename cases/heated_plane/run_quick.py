@@ -1,0 +1,108 @@
+#!/usr/bin/python3
+"""Runs the quick heated-plane study and writes docs/report/heated_quick.json (issue 7's checks).
+
+Runs (two at a time, one thread each): the three cases x {two_way, one_way, off}; for the heated
+strip also the coupling interval refined 4x (24 -> 6 steps), seeds 2 and 3 (the seed spread), and
+the attribution runs with only friction (mu_s, mu_r) or only elasticity (E, nu) following
+temperature. Then heated_report.py on each, and the comparisons:
+  - one-way against off: the flow (outlet events: time, id, position, velocity) bit for bit;
+  - two-way against one-way and off: steady mass flow, t_s, outlet mixing-cup temperature;
+  - refinement: |dT_outlet| < 1 K and |d mass flow| < the seed-to-seed spread;
+  - attribution: the share of the two-way change in mass flow that each property group carries.
+Also the quick form against a less-reduced run (E / 1e3 instead of E / 1e4).
+Usage: run_quick.py OUT_DIR [--gransol build/gransol] [--jobs 2]
+"""
+import argparse, csv, json, os, subprocess, sys
+from concurrent.futures import ThreadPoolExecutor
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+ap = argparse.ArgumentParser()
+ap.add_argument("out")
+ap.add_argument("--gransol", default=os.path.join(ROOT, "build", "gransol"))
+ap.add_argument("--jobs", type=int, default=2)
+a = ap.parse_args()
+WALL_T = {"hot_particles": 296.15, "heated_strip": 1073.15, "irradiated": 296.15}
+runs = {}
+for case in ("hot_particles", "heated_strip", "irradiated"):
+    for c in ("twoway", "oneway", "off"):
+        runs[f"{case}_{c}"] = (f"quick_{case}_{c}.toml", [])
+# The less-reduced run the quick form is checked against: E / 1e3 (dt 0.5 us, same 48 us coupling interval).
+runs["heated_strip_twoway_E1e-3"] = ("quick_heated_strip_twoway.toml", ["materials.E_scale=1e-3", "run.dt_s=5e-7", "thermal.real_E_scale=1e3",
+                                                                          "thermal.coupling_interval_steps=96", "contact.max_overlap_fraction=0.05"])
+runs["heated_strip_twoway_interval6"] = ("quick_heated_strip_twoway.toml", ["thermal.coupling_interval_steps=6"])
+for s in (2, 3):
+    runs[f"heated_strip_twoway_seed{s}"] = ("quick_heated_strip_twoway.toml", [f"run.seed={s}"])
+runs["heated_strip_twoway_friction_only"] = ("quick_heated_strip_twoway.toml", ['thermal.follow="friction_only"'])
+runs["heated_strip_twoway_elastic_only"] = ("quick_heated_strip_twoway.toml", ['thermal.follow="elastic_only"'])
+
+
+def run(name):
+    case, sets = runs[name]
+    d = os.path.join(a.out, name)
+    if os.path.exists(os.path.join(d, "summary.json")):
+        return name, 0.0
+    cmd = [a.gransol, "run", os.path.join(HERE, case), "--out", d, "--threads", "1", "--quiet", "--overwrite"]
+    for s in sets:
+        cmd += ["--set", s]
+    subprocess.run(cmd, check=True)
+    return name, json.load(open(os.path.join(d, "summary.json")))["timing_s"]["total"]
+
+
+os.makedirs(a.out, exist_ok=True)
+with ThreadPoolExecutor(a.jobs) as ex:
+    order = ["heated_strip_twoway_E1e-3"] + [n for n in runs if n != "heated_strip_twoway_E1e-3"]
+    for name, sec in ex.map(run, order):
+        print(f"{name}: {sec:.0f} s", flush=True)
+rep = {}
+for name in runs:
+    d = os.path.join(a.out, name)
+    case = name.split("_twoway")[0].split("_oneway")[0].split("_off")[0]
+    if name.endswith("_off"):
+        out = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "heated_report.py"), d, "--wall-T", str(WALL_T[case])],
+                             capture_output=True, text=True)
+    else:
+        out = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "heated_report.py"), d, "--wall-T", str(WALL_T[case])],
+                             capture_output=True, text=True, check=True)
+    r = json.load(open(os.path.join(d, "heated_report.json"))) if os.path.exists(os.path.join(d, "heated_report.json")) else {}
+    s = json.load(open(os.path.join(d, "summary.json")))
+    keep = {k: r.get(k) for k in ("t_steady_s", "steady_mass_flow_kg_s", "beta0_kg", "outlet_mixing_cup_T_steady_K",
+                                  "outlet_T_spread_steady_K", "h_mean_strip_W_m2K", "h_sullivan_sabersky_W_m2K", "thermal_closure_rel")}
+    keep["wall_clock_s"] = s["timing_s"]["total"]
+    keep["particles_end"] = s["observables"]["particles_end"]
+    keep["heat_by_path_J"] = r.get("heat_by_path_J")
+    keep["T_by_layer_K"] = r.get("T_by_layer_K")
+    rep[name] = keep
+
+
+def events(name):
+    rows = list(csv.DictReader(open(os.path.join(a.out, name, "mass_out.csv"))))
+    return [(r["t_s"], r["id"], r["x_m"], r["y_m"], r["z_m"], r["vx_m_s"], r["vy_m_s"], r["vz_m_s"]) for r in rows]
+
+
+checks = {}
+for case in ("hot_particles", "heated_strip", "irradiated"):
+    checks[f"{case}_oneway_flow_equals_off_bitwise"] = events(f"{case}_oneway") == events(f"{case}_off")
+    for c in ("twoway", "oneway"):
+        m, m0 = rep[f"{case}_{c}"]["steady_mass_flow_kg_s"], rep[f"{case}_off"]["steady_mass_flow_kg_s"]
+        checks[f"{case}_{c}_mass_flow_change_vs_off_pct"] = 100 * (m - m0) / m0 if m and m0 else None
+flows = [rep[n]["steady_mass_flow_kg_s"] for n in ("heated_strip_twoway", "heated_strip_twoway_seed2", "heated_strip_twoway_seed3")]
+Ts = [rep[n]["outlet_mixing_cup_T_steady_K"] for n in ("heated_strip_twoway", "heated_strip_twoway_seed2", "heated_strip_twoway_seed3")]
+checks["heated_strip_twoway_seed_sd_mass_flow_kg_s"] = float(np.std(flows, ddof=1))
+checks["heated_strip_twoway_seed_sd_outlet_T_K"] = float(np.std(Ts, ddof=1))
+dT = rep["heated_strip_twoway_interval6"]["outlet_mixing_cup_T_steady_K"] - rep["heated_strip_twoway"]["outlet_mixing_cup_T_steady_K"]
+dm = rep["heated_strip_twoway_interval6"]["steady_mass_flow_kg_s"] - rep["heated_strip_twoway"]["steady_mass_flow_kg_s"]
+checks["refine4x_outlet_T_change_K"] = dT
+for k in ("steady_mass_flow_kg_s", "outlet_mixing_cup_T_steady_K", "h_mean_strip_W_m2K", "t_steady_s"):
+    q, r = rep["heated_strip_twoway"][k], rep["heated_strip_twoway_E1e-3"][k]
+    checks[f"E1e-4_vs_E1e-3_{k}"] = [q, r]
+checks["refine4x_mass_flow_change_kg_s"] = dm
+checks["refine4x_outlet_T_below_1K"] = abs(dT) < 1.0
+checks["refine4x_mass_flow_below_seed_sd"] = abs(dm) < checks["heated_strip_twoway_seed_sd_mass_flow_kg_s"]
+m2, m1 = rep["heated_strip_twoway"]["steady_mass_flow_kg_s"], rep["heated_strip_oneway"]["steady_mass_flow_kg_s"]
+for g in ("friction_only", "elastic_only"):
+    mg = rep[f"heated_strip_twoway_{g}"]["steady_mass_flow_kg_s"]
+    checks[f"attribution_{g}_share_of_twoway_change"] = (mg - m1) / (m2 - m1) if m2 != m1 else None
+json.dump({"runs": rep, "checks": checks}, open(os.path.join(ROOT, "docs", "report", "heated_quick.json"), "w"), indent=1)
+print(json.dumps(checks, indent=1))
