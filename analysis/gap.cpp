@@ -89,6 +89,12 @@ static double cosine(const std::vector<double>& sig, const std::vector<GapPoint>
   return ss > 0 && rr > 0 ? sr / std::sqrt(ss * rr) : 0.0;
 }
 
+static double sig_norm(const std::vector<double>& sig, const std::vector<double>& u) {
+  double a = 0;
+  for (size_t i = 0; i < sig.size(); ++i) a += (sig[i] / u[i]) * (sig[i] / u[i]);
+  return std::sqrt(a);
+}
+
 Fit fit_candidate(const Candidate& c, const std::vector<GapPoint>& pts, const std::vector<double>& u) {
   Fit f;
   f.name = c.name;
@@ -100,6 +106,8 @@ Fit fit_candidate(const Candidate& c, const std::vector<GapPoint>& pts, const st
   f.chi2_after = chi2_at(sig, pts, u);
   f.removed = f.chi2_before - f.chi2_after;
   f.cosine = cosine(sig, pts, u);
+  f.sig_norm = sig_norm(sig, u);
+  f.z = f.sig_norm > 0 ? f.removed / (2 * f.sig_norm) : 0.0;
   f.pred.resize(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) f.pred[i] = pts[i].base + sig[i];
   return f;
@@ -127,6 +135,8 @@ Fit fit_pair(const Candidate& a, const Candidate& b, const std::vector<GapPoint>
   f.chi2_after = chi2_at(sig, pts, u);
   f.removed = f.chi2_before - f.chi2_after;
   f.cosine = cosine(sig, pts, u);
+  f.sig_norm = sig_norm(sig, u);
+  f.z = f.sig_norm > 0 ? f.removed / (2 * f.sig_norm) : 0.0;
   f.pred.resize(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) f.pred[i] = pts[i].base + sig[i];
   return f;
@@ -157,5 +167,6 @@ std::vector<Share> gap_shares(const std::vector<double>& model, const std::vecto
 }
 
 bool gap_significant(double c, size_t n, const Thresholds& t) { return c - double(n) > t.z * std::sqrt(2.0 * double(n)); }
+bool effect_significant(const Fit& f, const Thresholds& t) { return f.removed >= t.min_removed && f.z >= t.z_effect; }
 
 }  // namespace gransol::analysis

@@ -39,6 +39,11 @@ struct Fit {
   double chi2_before = 0, chi2_after = 0;
   double removed = 0;                   // chi2_before - chi2_after
   double cosine = 0;                    // signature . residual / (|signature| |residual|), both / u
+  double sig_norm = 0;                  // |signature / u| at the fitted strength
+  // Significance of the improvement: z = removed / (2 |signature / u|). With obs = truth + noise
+  // of sd u, chi2(base) - chi2(base + sig) = sum sig_i (2 eps_i - sig_i) / u_i^2 + ..., whose sd
+  // is 2 |sig/u|: an improvement that large is what noise alone gives a candidate of that size.
+  double z = 0;
   std::vector<double> pred;             // base + signature
 };
 Fit fit_candidate(const Candidate& c, const std::vector<GapPoint>& pts, const std::vector<double>& u);
@@ -51,10 +56,12 @@ struct Share { std::string label; double chi2 = 0, fraction = 0; int n = 0; doub
 std::vector<Share> gap_shares(const std::vector<double>& model, const std::vector<GapPoint>& pts, const std::vector<double>& u,
                               int by);  // by: 0 observable, 1 region, 2 window, 3 observable|region|window
 
-// Decision thresholds (a priori, not tuned on the selfcheck): a gap is significant when
-// chi2 - N > z sqrt(2N) with z = 4; an effect explains part of it when it removes more than
-// min_removed = 25 (5 sigma for one fitted strength).
-struct Thresholds { double z = 4.0, min_removed = 25.0; };
+// Decision thresholds: a gap is significant when chi2 - N > z sqrt(2N) with z = 4 (the omnibus
+// test), or when a candidate's improvement is significant on its own (it removes more than
+// min_removed = 25 and its z = removed / (2 |sig/u|) is at least z_effect = 3: the targeted test,
+// far more powerful than the omnibus one for a gap with a known shape).
+struct Thresholds { double z = 4.0, min_removed = 25.0, z_effect = 3.0; };
+bool effect_significant(const Fit& f, const Thresholds& t);
 bool gap_significant(double chi2, size_t n, const Thresholds& t);
 
 }  // namespace gransol::analysis

@@ -59,6 +59,7 @@ struct Spec {
   std::vector<std::string> design_obs;
   std::vector<double> design_y, design_z;  // extra lateral bands / layers (NaN entries: whole width / depth)
   std::map<std::string, double> sigma;
+  std::map<std::string, std::string> excluded;  // effect -> why it is left out of the selfcheck
 };
 
 std::string rel(const std::string& dir, const std::string& p) { return p.empty() || p[0] == '/' ? p : dir + "/" + p; }
@@ -111,6 +112,7 @@ Spec read_spec(const std::string& path) {
   s.try_pairs = d.flag("try_pairs", true);
   s.thr.z = d.num("gap_z", 4.0, 0, 100, true);
   s.thr.min_removed = d.num("min_removed_chi2", 25.0, 0, 1e9, true);
+  s.thr.z_effect = d.num("effect_z", 3.0, 0, 100, true);
   d.finish();
   if (top.has("selfcheck")) {
     Section c = top.sub("selfcheck");
@@ -121,6 +123,11 @@ Spec read_spec(const std::string& path) {
     s.design_t = c.nums("times_s");
     s.design_x = c.nums("x_m");
     s.design_obs = strs(c, "observables");
+    if (c.has("exclude")) {
+      Section x = c.sub("exclude");
+      for (auto& k : x.keys()) s.excluded[k] = x.str_req(k);
+      x.finish();
+    }
     if (c.has("y_m")) s.design_y = c.nums("y_m");
     if (c.has("z_m")) s.design_z = c.nums("z_m");
     if (c.has("sigma")) {
@@ -191,14 +198,23 @@ bool run_done(const std::string& dir, const std::string* text = nullptr) {
   return !text || slurp(dir + "/case.toml") == *text;
 }
 
-// Runs every pending item (this shard's share), jobs at a time. Returns the number that failed.
-int execute(const Plan& plan, const std::string& out, int jobs, int shard_i, int shard_n) {
+// An earlier attempt at exactly this case that ended unstable (deterministic: not rerun).
+bool run_failed_before(const std::string& dir, const std::string& text) {
+  return slurp(dir + "/run.json").find("\"status\": \"unstable\"") != std::string::npos && slurp(dir + "/case.toml") == text;
+}
+
+// Runs every pending item (this shard's share), jobs at a time. Returns the labels that failed
+// (now or in an earlier attempt at the same case).
+std::set<std::string> execute(const Plan& plan, const std::string& out, int jobs, int shard_i, int shard_n) {
+  std::set<std::string> failed_labels;
   fs::create_directories(out + "/cases");
   fs::create_directories(out + "/runs");
   std::vector<size_t> todo;
   for (size_t k = 0; k < plan.runs.size(); ++k) {
     if (int(k % size_t(shard_n)) != shard_i) continue;
-    if (!run_done(out + "/runs/" + plan.runs[k].label, &plan.runs[k].text)) todo.push_back(k);
+    const std::string d = out + "/runs/" + plan.runs[k].label;
+    if (run_failed_before(d, plan.runs[k].text)) { failed_labels.insert(plan.runs[k].label); continue; }
+    if (!run_done(d, &plan.runs[k].text)) todo.push_back(k);
   }
   std::cerr << "diagnose: " << plan.runs.size() << " runs in the plan, " << todo.size() << " to run here (shard " << shard_i << "/"
             << shard_n << ", " << jobs << " at a time)\n";
@@ -243,13 +259,24 @@ int execute(const Plan& plan, const std::string& out, int jobs, int shard_i, int
     ++done;
     if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
       ++failed;
+      failed_labels.insert(r.label);
       std::cerr << "diagnose: run " << r.label << " failed (see " << out << "/runs/" << r.label << ".log)\n";
     } else {
       std::cerr << "diagnose: [" << done << "/" << todo.size() << "] " << r.label << "\n";
     }
     running.erase(it);
   }
-  return failed;
+  (void)failed;
+  return failed_labels;
+}
+
+// The last line of a run's log (its error), for the report.
+std::string last_line(const std::string& path) {
+  std::istringstream in(slurp(path));
+  std::string l, last;
+  while (std::getline(in, l))
+    if (!l.empty() && l[0] != ' ') last = l;
+  return last;
 }
 
 // Model values at the points, per run label (cached: a run is read once).
@@ -429,9 +456,12 @@ Diagnosis diagnose(const Spec& s, const std::vector<Observation>& obs, ValueCach
   for (size_t k : order) { sorted.push_back(D.ranked[k]); sorted_c.push_back(cands[k]); }
   D.ranked = sorted;
   const size_t N = D.pts.size();
+  // A targeted test: the best candidate's improvement on its own (see analysis/gap.hpp).
+  const bool targeted = !D.ranked.empty() && analysis::effect_significant(D.ranked[0], s.thr);
+  D.significant = D.significant || targeted;
   if (!D.significant) {
     D.verdict = "no significant gap";
-  } else if (D.ranked.empty() || D.ranked[0].removed < s.thr.min_removed) {
+  } else if (!targeted) {
     D.verdict = "significant gap, not explained by any candidate effect";
   } else {
     D.top_effect = D.ranked[0].name;
@@ -455,7 +485,7 @@ Diagnosis diagnose(const Spec& s, const std::vector<Observation>& obs, ValueCach
 }
 
 std::string verdict_of(const analysis::Fit& f, size_t n, const Spec& s) {
-  if (f.removed < s.thr.min_removed) return "does not explain the gap";
+  if (!analysis::effect_significant(f, s.thr)) return "does not explain the gap";
   return analysis::gap_significant(f.chi2_after, n, s.thr) ? "explains part of the gap" : "explains the gap";
 }
 
@@ -502,7 +532,7 @@ std::string diagnosis_json(const Diagnosis& D, const Spec& s, const std::vector<
       << ", \"strength_name\": " << jstr(sn) << ", \"gap_before\": " << jnum(gb)
       << ", \"gap_after\": " << jnum(std::sqrt(f.chi2_after / double(N))) << ", \"chi2_after\": " << jnum(f.chi2_after)
       << ", \"removed_chi2\": " << jnum(f.removed) << ", \"shrink_fraction\": " << jnum(f.removed / D.chi2_before)
-      << ", \"signature_cosine\": " << jnum(f.cosine) << ", \"verdict\": " << jstr(verdict_of(f, N, s)) << "}"
+      << ", \"signature_cosine\": " << jnum(f.cosine) << ", \"z\": " << jnum(f.z) << ", \"verdict\": " << jstr(verdict_of(f, N, s)) << "}"
       << (k + 1 < D.ranked.size() ? "," : "") << "\n";
   }
   o << "  ],\n";
@@ -515,7 +545,8 @@ std::string diagnosis_json(const Diagnosis& D, const Spec& s, const std::vector<
     o << (k ? ", " : "") << "{\"name\": " << jstr(D.not_applicable[k].first) << ", \"reason\": " << jstr(D.not_applicable[k].second) << "}";
   o << "],\n  \"seeds\": [";
   for (size_t k = 0; k < s.seeds.size(); ++k) o << (k ? ", " : "") << s.seeds[k];
-  o << "],\n  \"thresholds\": {\"gap_z\": " << jnum(s.thr.z) << ", \"min_removed_chi2\": " << jnum(s.thr.min_removed) << "}\n}\n";
+  o << "],\n  \"thresholds\": {\"gap_z\": " << jnum(s.thr.z) << ", \"min_removed_chi2\": " << jnum(s.thr.min_removed)
+    << ", \"effect_z\": " << jnum(s.thr.z_effect) << "}\n}\n";
   return o.str();
 }
 
@@ -568,13 +599,13 @@ std::string diagnosis_md(const Diagnosis& D, const Spec& s) {
     else o << " | ";
     o << " |\n";
   }
-  o << "\n## Which effect\n\n| rank | effect | strength | gap before (rms r) | gap after | shrink | signature cosine | verdict |\n"
-       "|---|---|---|---|---|---|---|---|\n";
+  o << "\n## Which effect\n\n| rank | effect | strength | gap before (rms r) | gap after | shrink | signature cosine | z | verdict |\n"
+       "|---|---|---|---|---|---|---|---|---|\n";
   for (size_t k = 0; k < D.ranked.size(); ++k) {
     const auto& f = D.ranked[k];
     o << "| " << k + 1 << " | " << f.name << " | " << std::setprecision(3) << f.strength << " | " << std::sqrt(D.chi2_before / N)
       << " | " << std::sqrt(f.chi2_after / N) << " | " << std::setprecision(1) << 100 * f.removed / D.chi2_before << "% | "
-      << std::setprecision(2) << f.cosine << " | " << verdict_of(f, N, s) << " |\n";
+      << std::setprecision(2) << f.cosine << " | " << std::setprecision(1) << f.z << " | " << verdict_of(f, N, s) << " |\n";
   }
   for (auto& [n, r] : D.not_applicable) o << "\nNot applicable: " << n << " (" << r << ").";
   if (D.has_pair)
@@ -630,12 +661,25 @@ int cmd_diagnose(const std::string& spec_path, const std::string& out, const std
   parse_shard(shard, si, sn);
   Plan plan;
   plan_candidates(plan, s, lib);
-  const int failed = execute(plan, out, jobs, si, sn);
-  if (failed) { std::cerr << "diagnose: " << failed << " runs failed\n"; return 1; }
+  const auto failed = execute(plan, out, jobs, si, sn);
+  for (long sd : s.seeds)
+    if (failed.count("baseline_seed" + std::to_string(sd))) {
+      std::cerr << "diagnose: the baseline run for seed " << sd << " failed: " << last_line(out + "/runs/baseline_seed" + std::to_string(sd) + ".log") << "\n";
+      return 1;
+    }
   if (sn > 1) { std::cerr << "diagnose: shard " << si << "/" << sn << " done; run again without --shard to merge\n"; return 0; }
+  // An effect whose runs fail (e.g. unstable) is reported as not applicable, with the run's error.
+  auto lib2 = lib;
+  for (auto& r : lib2)
+    for (size_t k = 0; k < r.e.levels.size() && r.not_applicable.empty(); ++k)
+      for (long sd : s.seeds) {
+        const std::string l = run_label(r.e.name, r.e.levels[k], sd, r.e.has_strength());
+        if (failed.count(l)) { r.not_applicable = "its run " + l + " failed: " + last_line(out + "/runs/" + l + ".log"); break; }
+      }
+  const auto& libu = lib2;
   ValueCache vc{out, &obs, &s.obs, {}};
-  const Diagnosis D = diagnose(s, obs, vc, lib);
-  write_text(out + "/diagnosis.json", diagnosis_json(D, s, lib));
+  const Diagnosis D = diagnose(s, obs, vc, libu);
+  write_text(out + "/diagnosis.json", diagnosis_json(D, s, libu));
   write_text(out + "/diagnosis.md", diagnosis_md(D, s));
   std::cout << "verdict: " << D.verdict << "\nwhere: " << D.location << "\n";
   for (size_t k = 0; k < std::min<size_t>(3, D.ranked.size()); ++k)
@@ -647,11 +691,23 @@ int cmd_diagnose(const std::string& spec_path, const std::string& out, const std
 
 // ---- selfcheck ---------------------------------------------------------------------------------
 
-int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out, int jobs, const std::string& shard) {
+int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out, int jobs, const std::string& shard, long draw_seed,
+                           long truth_seed0) {
   Spec s = read_spec(spec_path);
+  if (draw_seed >= 0) s.sc_seed = draw_seed;
+  if (truth_seed0 >= 0) s.truth_seed0 = truth_seed0;
   if (s.design_obs.empty() || s.design_t.empty()) throw CaseError(spec_path + ": [selfcheck] needs observables and times_s");
   const auto L = limits_of(s);
-  const auto lib = library(s);
+  // Trials are drawn over the whole library (so excluding an effect does not reshuffle the other
+  // trials' strengths and seeds); excluded effects are then dropped from the candidates and their
+  // trials reported as not run, with the reason.
+  const auto lib_all = library(s);
+  std::vector<EffectRuns> lib;
+  for (auto& r : lib_all)
+    if (!s.excluded.count(r.e.name)) lib.push_back(r);
+  for (auto& [n, why] : s.excluded)
+    if (std::none_of(lib_all.begin(), lib_all.end(), [&](const EffectRuns& r) { return r.e.name == n; }))
+      throw CaseError(spec_path + ": [selfcheck.exclude] names '" + n + "', which is not in the library");
   int si, sn;
   parse_shard(shard, si, sn);
   // The observation design (the same points in every trial).
@@ -681,12 +737,14 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
   std::uniform_real_distribution<double> U(0, 1);
   long ts = s.truth_seed0;
   for (int k = 0; k < s.trials_per_effect; ++k) {
-    for (size_t e = 0; e < lib.size(); ++e) {
-      if (!lib[e].not_applicable.empty()) continue;
-      const auto& ef = lib[e].e;
+    for (size_t e = 0; e < lib_all.size(); ++e) {
+      if (!lib_all[e].not_applicable.empty()) continue;
+      const auto& ef = lib_all[e].e;
       const double hi = ef.levels.back();
       const double st = ef.has_strength() ? hi * (s.strength_lo + (1 - s.strength_lo) * U(rng)) : 1.0;
-      trials.push_back({ef.name, st, ef.has_strength(), ts++, e});
+      const long seed = ts++;
+      if (s.excluded.count(ef.name)) continue;
+      trials.push_back({ef.name, st, ef.has_strength(), seed, e});
     }
     trials.push_back({"none", 0, false, ts++, size_t(-1)});
   }
@@ -697,14 +755,17 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
   };
   for (auto& t : trials) {
     Overlay ov;
-    if (t.effect != "none") ov = make_overlay(lib[t.lib_index].e, s.case_text, s.case_path, t.strength, s.eff);
+    if (t.effect != "none") ov = make_overlay(lib_all[t.lib_index].e, s.case_text, s.case_path, t.strength, s.eff);
     plan.add(truth_label(t, t.seed), with_seed(s.case_text, s.case_path, ov, t.seed));
     // The true shrinkage needs the withheld effect at its true strength on the candidates' seeds.
     if (t.has_strength)
       for (long seed : s.seeds) plan.add(truth_label(t, seed), with_seed(s.case_text, s.case_path, ov, seed));
   }
-  const int failed = execute(plan, out, jobs, si, sn);
-  if (failed) { std::cerr << "selfcheck: " << failed << " runs failed\n"; return 1; }
+  const auto failed = execute(plan, out, jobs, si, sn);
+  if (!failed.empty()) {
+    std::cerr << "selfcheck: " << failed.size() << " runs failed (first: " << *failed.begin() << "); exclude the effect in [selfcheck.exclude]\n";
+    return 1;
+  }
   if (sn > 1) { std::cerr << "selfcheck: shard " << si << "/" << sn << " done; run again without --shard to merge\n"; return 0; }
 
   ValueCache vc{out, &design, &s.obs, {}};
@@ -781,10 +842,15 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
     for (auto& b : cats) { j << (f2 ? "" : ", ") << jstr(b) << ": " << confusion[a][b]; f2 = false; }
     j << "}";
   }
-  j << "\n  },\n  \"trial_results\": [\n" << tj.str() << "\n  ]\n}\n";
+  j << "\n  },\n  \"excluded\": {";
+  {
+    bool f3 = true;
+    for (auto& [n, why] : s.excluded) { j << (f3 ? "" : ", ") << jstr(n) << ": " << jstr(why); f3 = false; }
+  }
+  j << "},\n  \"trial_results\": [\n" << tj.str() << "\n  ]\n}\n";
   write_text(out + "/selfcheck.json", j.str());
   std::ostringstream md;
-  md << "# Diagnosis selfcheck\n\nSpec `" << spec_path << "`; " << trials.size() << " blind trials, " << design.size()
+  md << "# Diagnosis selfcheck\n\nSpec `" << spec_path << "` (draw seed " << s.sc_seed << "); " << trials.size() << " blind trials, " << design.size()
      << " observation points each, seeds";
   for (long sd : s.seeds) md << " " << sd;
   md << " for the candidates, truth seeds from " << s.truth_seed0 << ".\n\n- withheld effect ranked first: " << n_first << "/" << n_eff
@@ -800,6 +866,7 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
     for (auto& b : cats) md << " " << confusion[a][b] << " |";
     md << "\n";
   }
+  for (auto& [n, why] : s.excluded) md << "\nExcluded from the selfcheck: " << n << " (" << why << ").\n";
   md << "\n## Trials\n\n" << rows.str();
   write_text(out + "/selfcheck.md", md.str());
   std::cout << "selfcheck: ranked first " << n_first << "/" << n_eff << ", no-gap " << n_none_ok << "/" << n_none << ", shrink within 15% "

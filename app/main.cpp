@@ -25,7 +25,7 @@ int cmd_materials_list();
 int attach_thermal(Simulation& sim);
 namespace gransol::app {
 int cmd_diagnose(const std::string& spec, const std::string& out, const std::string& obs, int jobs, const std::string& shard);
-int cmd_diagnose_selfcheck(const std::string& spec, const std::string& out, int jobs, const std::string& shard);
+int cmd_diagnose_selfcheck(const std::string& spec, const std::string& out, int jobs, const std::string& shard, long draw_seed, long truth_seed0);
 }  // coupling/ (returns 0 when the case has no thermal section)
 
 static int cmd_info(const std::string& path, const std::vector<std::string>& sets) {
@@ -111,6 +111,9 @@ int main(int argc, char** argv) {
   selfcheck->add_option("--out", sout)->required();
   selfcheck->add_option("--jobs", sjobs);
   selfcheck->add_option("--shard", sshard);
+  long sdraw = -1, struth = -1;
+  selfcheck->add_option("--draw-seed", sdraw, "seed of the strength and noise draws (default: the spec's)");
+  selfcheck->add_option("--truth-seed0", struth, "first seed of the synthetic measurements (default: the spec's)");
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -131,7 +134,7 @@ int main(int argc, char** argv) {
       return code;
     }
     if (*info) return cmd_info(case_path, sets);
-    if (*selfcheck) return cmd_diagnose_selfcheck(sspec, sout, sjobs, sshard);
+    if (*selfcheck) return cmd_diagnose_selfcheck(sspec, sout, sjobs, sshard, sdraw, struth);
     if (*diag) {
       if (dspec.empty() || dout.empty()) { std::cerr << "gransol diagnose: SPEC and --out are required\n"; return 2; }
       return cmd_diagnose(dspec, dout, dobs, djobs, dshard);

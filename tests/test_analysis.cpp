@@ -165,6 +165,28 @@ TEST_CASE("gap: pure noise is not a significant gap", "[analysis][gap]") {
   CHECK(sig == 0);
 }
 
+TEST_CASE("gap: the targeted test flags a planted effect and not a noise-only candidate", "[analysis][gap]") {
+  // A candidate whose "signature" is pure noise (as a chaotic flow effect with no real influence
+  // gives) may lower chi2 by chance; its z = removed / (2 |sig/u|) stays small. The planted
+  // effect's z is large.
+  std::mt19937_64 g(17);
+  std::normal_distribution<double> n(0, 1);
+  int false_alarms = 0;
+  for (uint64_t s = 1; s <= 20; ++s) {
+    const Planted P = plant(0, false, s);
+    Candidate noise{"noise", {1.0}, {std::vector<double>(P.pts.size())}};
+    for (double& x : noise.sig[0]) x = 0.5 * n(g);
+    const auto u = combined_uncertainty(P.pts, 3);
+    false_alarms += effect_significant(fit_candidate(noise, P.pts, u), Thresholds{});
+  }
+  CHECK(false_alarms == 0);
+  const Planted Q = plant(0.7, true, 3);
+  const auto u = combined_uncertainty(Q.pts, 3);
+  const Fit a = fit_candidate(Q.cands[0], Q.pts, u);
+  CHECK(a.z > 3);
+  CHECK(effect_significant(a, Thresholds{}));
+}
+
 TEST_CASE("gap: two planted effects are found as a pair", "[analysis][gap]") {
   Planted P = plant(0.6, true, 5);
   for (size_t i = 0; i < P.pts.size(); ++i) P.pts[i].obs += 0.8 * P.cands[2].sig[1][i];
