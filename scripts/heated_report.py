@@ -10,7 +10,7 @@
   (Sullivan & Sabersky, Int. J. Heat Mass Transf. 18 (1975) 97): 1/h = chi d / (2 k_g) + 1/h_bed,
   h_bed = (2/sqrt(pi)) sqrt(k rho c_p U / L), with chi = 0.085 (their fitted wall-gap parameter);
 - the energy balance (heat by path from summary.json).
-- steady state: t_s where the outlet rate first stays within 10% of its final-half mean, the steady
+- steady state: t_s where the outlet rate (40 ms bins) first stays within 15% of its final-half mean, the steady
   mass flow (trendline of Eq. 3.11 after t_s; kg/s for the modelled strip), and the mixing-cup
   outlet temperature over the steady window only.
 Usage: heated_report.py RUN_DIR [--wall-T K] [--strip x0 x1] [--from T]
@@ -39,14 +39,15 @@ if rows:
     rep["outlet_mass_kg"] = float(m.sum())
     t = np.array([float(r["t_s"]) for r in rows])
     t_end = json.load(open(os.path.join(d, "summary.json")))["observables"]["t_end_s"]
-    # Outlet rate in 10 ms bins; t_s: first bin after which every bin stays within 10% of the mean
-    # rate of the second half of the run.
-    bins = np.arange(0.0, t_end + 1e-9, 0.01)
-    rate = np.histogram(t, bins=bins, weights=m)[0] / 0.01
+    # Outlet rate in 40 ms bins; t_s: the start of the first bin after which every bin stays within
+    # 15% of the mean rate of the second half of the run.
+    bw = 0.04
+    bins = np.arange(0.0, t_end + 1e-9, bw)
+    rate = np.histogram(t, bins=bins, weights=m)[0] / bw
     half = rate[len(rate) // 2:].mean()
     ts = None
     for k in range(len(rate)):
-        if half > 0 and np.all(np.abs(rate[k:] - half) <= 0.1 * half + 2 * np.sqrt(half * 1e-7 / 0.01)):
+        if half > 0 and np.all(np.abs(rate[k:] - half) <= 0.15 * half):
             ts = bins[k]; break
     rep["t_steady_s"] = float(ts) if ts is not None else None
     t0 = a.t_from if a.t_from is not None else (ts if ts is not None else 0.5 * t_end)
