@@ -705,9 +705,11 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
   std::vector<EffectRuns> lib;
   for (auto& r : lib_all)
     if (!s.excluded.count(r.e.name)) lib.push_back(r);
-  for (auto& [n, why] : s.excluded)
+  for (auto& ex : s.excluded) {
+    const std::string n = ex.first;  // (clang 14 cannot capture a structured binding)
     if (std::none_of(lib_all.begin(), lib_all.end(), [&](const EffectRuns& r) { return r.e.name == n; }))
       throw CaseError(spec_path + ": [selfcheck.exclude] names '" + n + "', which is not in the library");
+  }
   int si, sn;
   parse_shard(shard, si, sn);
   // The observation design (the same points in every trial).
