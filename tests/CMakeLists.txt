@@ -37,3 +37,11 @@ add_test(NAME diagnose_refuses_bad_observations
                  --out ${CMAKE_CURRENT_BINARY_DIR}/diag_bad --observations ${CMAKE_SOURCE_DIR}/cases/diagnosis/examples/figure2_12_piv_template.csv)
 set_tests_properties(diagnose_refuses_bad_observations PROPERTIES WILL_FAIL FALSE
   PASS_REGULAR_EXPRESSION "figure2_12_piv_template.csv:8: column 'value' is empty")
+# --shard on the finished small selfcheck: this shard finds its runs done and says how to merge.
+add_test(NAME diagnose_shard_merge
+         COMMAND $<TARGET_FILE:gransol> diagnose selfcheck ${CMAKE_SOURCE_DIR}/cases/diagnosis/selfcheck_small.toml
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/selfcheck_small --shard 1/2)
+set_tests_properties(diagnose_shard_merge PROPERTIES LABELS diagnosis DEPENDS diagnose_selfcheck_small
+  PASS_REGULAR_EXPRESSION "13 runs in the plan, 0 to run here \\(shard 1/2.*shard 1/2 done; run again without --shard to merge")
+set_tests_properties(diagnose_selfcheck_small PROPERTIES FIXTURES_SETUP selfcheck_small)
+set_tests_properties(diagnose_shard_merge PROPERTIES FIXTURES_REQUIRED selfcheck_small)
