@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # Builds the tests with AddressSanitizer + UndefinedBehaviorSanitizer (GCC) and runs them clean.
-# ThreadSanitizer is not run: GCC's libgomp gives false reports and Debian's libomp build is not
-# TSan-instrumented either (see docs/reliability.md).
+# ThreadSanitizer runs separately (scripts/tsan.sh: clang, libomp and its Archer tool).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # -g1 (line tables) keeps stack traces readable without the 100 MB assembler files of -g.

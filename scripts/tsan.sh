@@ -13,7 +13,7 @@ CXX=clang++ CC=clang cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo 
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -fsanitize=thread" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -fsanitize=thread" \
   "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread" >/dev/null
 cmake --build build-tsan -j"$(nproc)" --target test_dem test_app
-export OMP_TOOL_LIBRARIES="$ARCHER" ARCHER_OPTIONS="verbose=1" TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+export OMP_TOOL_LIBRARIES="$ARCHER" ARCHER_OPTIONS="verbose=1" TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp:ignore_noninstrumented_modules=1"
 export OMP_NUM_THREADS=2
 ./build-tsan/tests/test_dem "[determinism],[neighbors]" "$@"
 ./build-tsan/tests/test_app "[coupling],[determinism]" "$@"
