@@ -45,7 +45,7 @@ double chi2(const std::vector<double>& model, const std::vector<GapPoint>& pts, 
   return c;
 }
 
-static std::vector<double> base_of(const std::vector<GapPoint>& pts) {
+std::vector<double> base_of(const std::vector<GapPoint>& pts) {
   std::vector<double> b(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) b[i] = pts[i].base;
   return b;
@@ -95,6 +95,17 @@ static double sig_norm(const std::vector<double>& sig, const std::vector<double>
   return std::sqrt(a);
 }
 
+// Everything a fit reports once its signature is chosen.
+static void finish_fit(Fit& f, const std::vector<double>& sig, const std::vector<GapPoint>& pts, const std::vector<double>& u) {
+  f.chi2_after = chi2_at(sig, pts, u);
+  f.removed = f.chi2_before - f.chi2_after;
+  f.cosine = cosine(sig, pts, u);
+  f.sig_norm = sig_norm(sig, u);
+  f.z = f.sig_norm > 0 ? f.removed / (2 * f.sig_norm) : 0.0;
+  f.pred.resize(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) f.pred[i] = pts[i].base + sig[i];
+}
+
 Fit fit_candidate(const Candidate& c, const std::vector<GapPoint>& pts, const std::vector<double>& u) {
   Fit f;
   f.name = c.name;
@@ -103,13 +114,7 @@ Fit fit_candidate(const Candidate& c, const std::vector<GapPoint>& pts, const st
   if (c.levels.size() == 1) f.strength = hi;  // a switch: on
   else f.strength = minimise([&](double s) { return chi2_at(signature_at(c, s), pts, u); }, 0.0, hi);
   const auto sig = signature_at(c, f.strength);
-  f.chi2_after = chi2_at(sig, pts, u);
-  f.removed = f.chi2_before - f.chi2_after;
-  f.cosine = cosine(sig, pts, u);
-  f.sig_norm = sig_norm(sig, u);
-  f.z = f.sig_norm > 0 ? f.removed / (2 * f.sig_norm) : 0.0;
-  f.pred.resize(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) f.pred[i] = pts[i].base + sig[i];
+  finish_fit(f, sig, pts, u);
   return f;
 }
 
@@ -132,13 +137,7 @@ Fit fit_pair(const Candidate& a, const Candidate& b, const std::vector<GapPoint>
   f.strength = sa;
   f.strength_b = sb;
   const auto sig = total(sa, sb);
-  f.chi2_after = chi2_at(sig, pts, u);
-  f.removed = f.chi2_before - f.chi2_after;
-  f.cosine = cosine(sig, pts, u);
-  f.sig_norm = sig_norm(sig, u);
-  f.z = f.sig_norm > 0 ? f.removed / (2 * f.sig_norm) : 0.0;
-  f.pred.resize(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) f.pred[i] = pts[i].base + sig[i];
+  finish_fit(f, sig, pts, u);
   return f;
 }
 

@@ -49,6 +49,8 @@ struct Fit {
 Fit fit_candidate(const Candidate& c, const std::vector<GapPoint>& pts, const std::vector<double>& u);
 Fit fit_pair(const Candidate& a, const Candidate& b, const std::vector<GapPoint>& pts, const std::vector<double>& u);
 
+// The baseline means of the points, as a model vector.
+std::vector<double> base_of(const std::vector<GapPoint>& pts);
 double chi2(const std::vector<double>& model, const std::vector<GapPoint>& pts, const std::vector<double>& u);
 
 // Shares of chi2 by a label (observable, region, window, or all three joined).

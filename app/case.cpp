@@ -68,15 +68,18 @@ static void apply_override(toml::value& root, const std::string& ov) {
   (*cur)[parts.back()] = parsed.at("x");
 }
 
-std::string apply_overlay(const std::string& text, const std::string& name, const std::vector<std::string>& sets,
-                          const std::vector<std::string>& unsets) {
-  toml::value root;
+toml::value parse_case_toml(const std::string& text, const std::string& name) {
   try {
     std::istringstream ss(text);
-    root = toml::parse(ss, name);
+    return toml::parse(ss, name);
   } catch (const std::exception& e) {
     throw CaseError(std::string("case file does not parse as TOML: ") + e.what());
   }
+}
+
+std::string apply_overlay(const std::string& text, const std::string& name, const std::vector<std::string>& sets,
+                          const std::vector<std::string>& unsets) {
+  toml::value root = parse_case_toml(text, name);
   for (auto& k : unsets) {
     const auto parts = split_key(k);
     toml::value* cur = walk(root, parts, "unset '" + k + "'", false);
@@ -129,13 +132,7 @@ static SizeDistribution read_distribution(Section& s, const std::string& data_di
 Case load_case_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
   Case c;
   c.file = name;
-  toml::value root;
-  try {
-    std::istringstream ss(text);
-    root = toml::parse(ss, name);
-  } catch (const std::exception& e) {
-    throw CaseError(std::string("case file does not parse as TOML: ") + e.what());
-  }
+  toml::value root = parse_case_toml(text, name);
   for (auto& ov : overrides) apply_override(root, ov);
   {
     std::ostringstream os;

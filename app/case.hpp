@@ -66,6 +66,9 @@ struct Case {
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
 Case load_case_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides = {});
 
+// A case text parsed as TOML; a parse error is a CaseError.
+toml::value parse_case_toml(const std::string& text, const std::string& name);
+
 // The case text with keys removed (unsets, "a.b.c" or "insert.0.key") and then set ("a.b.c=value",
 // TOML literal): how `gransol diagnose` applies a candidate effect. Returns TOML text.
 std::string apply_overlay(const std::string& text, const std::string& name, const std::vector<std::string>& sets,

@@ -409,8 +409,7 @@ Diagnosis diagnose(const Spec& s, const std::vector<Observation>& obs, ValueCach
   }
   if (D.pts.empty()) throw std::runtime_error("no observation falls where the model has particles");
   D.u = analysis::combined_uncertainty(D.pts, int(s.seeds.size()));
-  std::vector<double> bvec;
-  for (auto& p : D.pts) bvec.push_back(p.base);
+  const std::vector<double> bvec = analysis::base_of(D.pts);
   D.chi2_before = analysis::chi2(bvec, D.pts, D.u);
   D.significant = analysis::gap_significant(D.chi2_before, D.pts.size(), s.thr);
   D.by_obs = analysis::gap_shares(bvec, D.pts, D.u, 0);
@@ -612,9 +611,7 @@ std::string diagnosis_md(const Diagnosis& D, const Spec& s) {
     o << "\n\nBest pair (additive signatures assumed): " << D.pair.name << " (" << D.pair.strength << ") + " << D.pair.name_b << " ("
       << D.pair.strength_b << "): gap after " << std::sqrt(D.pair.chi2_after / N) << ".";
   o << "\n\n## How far it shrinks\n\n";
-  std::vector<double> bvec;
-  for (auto& p : D.pts) bvec.push_back(p.base);
-  o << residual_table(D, bvec, "Before (baseline)");
+  o << residual_table(D, analysis::base_of(D.pts), "Before (baseline)");
   if (!D.ranked.empty()) {
     const auto& best = D.has_pair ? D.pair : D.ranked[0];
     o << residual_table(D, best.pred, ("After (" + best.name + (D.has_pair ? " + " + best.name_b : "") + ")").c_str());

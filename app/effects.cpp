@@ -102,11 +102,7 @@ double num_at(const toml::value& v, const std::string& key, double def) {
 
 Overlay make_overlay(const Effect& e, const std::string& case_text, const std::string& case_name, double s, const EffectSettings& st) {
   Overlay o;
-  toml::value root;
-  {
-    std::istringstream ss(case_text);
-    root = toml::parse(ss, case_name);
-  }
+  const toml::value root = parse_case_toml(case_text, case_name);
   const bool thermal = root.contains("thermal") && flag_at(root, "thermal", "enabled", true);
   const std::string coupling = str_at(root, "thermal", "coupling", "two_way");
   const double T_case = root.contains("materials") ? num_at(root.at("materials"), "temperature_K", 296.15) : 296.15;
@@ -134,7 +130,6 @@ Overlay make_overlay(const Effect& e, const std::string& case_text, const std::s
     if (need_thermal() && flag_at(root, "thermal", "gas_gap_conduction", true)) o.not_applicable = "gas-gap conduction is already on";
     o.sets = {"thermal.gas_gap_conduction=true"};
   } else if (n == "side_wall_friction") {
-    const auto colon = st.side_wall_pair;
     bool has = false;
     if (root.contains("materials") && root.at("materials").contains("pair") && root.at("materials").at("pair").contains(st.side_wall_pair))
       has = true;

@@ -42,18 +42,30 @@ TEST_CASE("drag: a 0.4 mm particle at 1 m/s loses speed at the Schiller-Naumann 
   CHECK((1.0 - sys.p.vel[0].x) / dt == Approx(a).epsilon(0.01));
 }
 
+namespace {
+// One soft sphere (R = 0.2 mm, E / 1000) above a plane wall at z = 0, under 1 g, with cohesion.
+const double kR = 2e-4;
+Mat soft() {
+  Mat m;
+  m.E = 2.52e8;
+  m.Ew = 3.6e8;
+  return m;
+}
+DemSystem sphere_on_wall(const Mat& m, double bond, double z0, double vz0) {
+  DemSystem sys = make_system(m, RollingModel::None, 0.05 * rayleigh_time(kR, m.rho, m.E, m.nu));
+  sys.settings.gravity = {0, 0, -9.81};
+  sys.settings.cohesion_bond_number = bond;
+  add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
+  add_sphere(sys, m, kR, {0, 0, z0}, {0, 0, vz0});
+  return sys;
+}
+}  // namespace
+
 TEST_CASE("cohesion: a sphere at rest on a wall sinks to the Hertz overlap of (1 + Bo) m g", "[analytic][cohesion]") {
   for (double bond : {0.0, 1.0, 4.0}) {
-    Mat m;
-    m.E = 2.52e8;
-    m.Ew = 3.6e8;
-    const double R = 2e-4;
-    const double dt = 0.05 * rayleigh_time(R, m.rho, m.E, m.nu);
-    DemSystem sys = make_system(m, RollingModel::None, dt);
-    sys.settings.gravity = {0, 0, -9.81};
-    sys.settings.cohesion_bond_number = bond;
-    add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
-    add_sphere(sys, m, R, {0, 0, R * 0.999}, {0, 0, 0});
+    const Mat m = soft();
+    const double R = kR;
+    DemSystem sys = sphere_on_wall(m, bond, R * 0.999, 0.0);
     for (int s = 0; s < 40000; ++s) sys.step();  // damped (e = 0.5) to rest
     const double mass = m.rho * 4.0 / 3.0 * M_PI * R * R * R;
     const double Eeff = effective_modulus(m.E, m.nu, m.Ew, m.nuw);
@@ -66,16 +78,8 @@ TEST_CASE("cohesion: a slow rebound is captured only when Bo is large enough", "
   // A sphere dropped at 5 mm/s onto a wall: without cohesion it rebounds (e = 0.5); with a Bond
   // number large enough that the well F_c delta exceeds the rebound energy it stays in contact.
   auto rebound = [](double bond) {
-    Mat m;
-    m.E = 2.52e8;
-    m.Ew = 3.6e8;
-    const double R = 2e-4;
-    const double dt = 0.05 * rayleigh_time(R, m.rho, m.E, m.nu);
-    DemSystem sys = make_system(m, RollingModel::None, dt);
-    sys.settings.cohesion_bond_number = bond;  // gravity stays 9.81 for Bo's reference...
-    sys.settings.gravity = {1e-9, 0, -9.81};
-    add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
-    add_sphere(sys, m, R, {0, 0, R * 1.0001}, {0, 0, -0.005});
+    const double R = kR;
+    DemSystem sys = sphere_on_wall(soft(), bond, R * 1.0001, -0.005);
     double zmax_after = 0;
     bool touched = false;
     for (int s = 0; s < 100000; ++s) {
