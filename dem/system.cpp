@@ -227,8 +227,11 @@ void DemSystem::rebuild() {
                                "against the Rayleigh time, or an overlapping insertion", step_count, {p.id[i]});
       if (settings.periodic[d]) {
         const double L = settings.box_hi[d] - settings.box_lo[d];
-        while (x < settings.box_lo[d]) { x += L; p.pos_at_build[i][d] += L; }
-        while (x >= settings.box_hi[d]) { x -= L; p.pos_at_build[i][d] -= L; }
+        // A wrap moves the particle by a period, so its gravitational potential -m g.x jumps by
+        // -+m g_d L while nothing physical happened: book the jump as a source for the energy
+        // check (without this, gravity along a periodic direction reads as energy growth).
+        while (x < settings.box_lo[d]) { x += L; p.pos_at_build[i][d] += L; energy_sources_ -= p.mass[i] * settings.gravity[d] * L; }
+        while (x >= settings.box_hi[d]) { x -= L; p.pos_at_build[i][d] -= L; energy_sources_ += p.mass[i] * settings.gravity[d] * L; }
       } else if (x < settings.box_lo[d] || x > settings.box_hi[d]) {
         std::ostringstream os;
         os << "particle " << p.id[i] << " left the domain in direction " << "xyz"[d] << " (at " << x

@@ -158,3 +158,28 @@ TEST_CASE("an unstable run is caught: a time step far above the Rayleigh time", 
   ok.settings.check_every = 10;
   CHECK_NOTHROW(ok.run(5000));
 }
+
+TEST_CASE("the energy check books periodic wraps along gravity (no false alarm, real growth still caught)",
+          "[reliability]") {
+  // Gravity along the periodic x direction: each wrap moves a particle by -L and so lifts its
+  // potential -m g.x by m g L although nothing physical happened. Before the wrap was booked, the
+  // standard bench case (gravity tilted 27.3 degrees, periodic in x) stopped at step 5400 of its pour.
+  Mat m;
+  m.E = 2.52e8;
+  const double R = 1.5e-4, L = 2e-3;
+  DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
+  sys.settings.gravity = {9.81, 0, 0};
+  sys.settings.periodic = {true, true, true};
+  sys.settings.box_lo = {0, 0, 0};
+  sys.settings.box_hi = {L, L, L};
+  sys.settings.skin = 0.5e-4;
+  sys.settings.check_every = 10;
+  add_sphere(sys, m, R, {0.5e-3, 1e-3, 1e-3}, {0, 0, 0});
+  add_sphere(sys, m, R, {1.5e-3, 1e-3, 1.4e-3}, {0.05, 0, 0});
+  // 0.1 s of free fall along x: v = 0.98 m/s, travel 49 mm, about 24 wraps of the 2 mm period.
+  CHECK_NOTHROW(sys.run(100000));
+  CHECK(sys.p.vel[0].x == Approx(0.981).epsilon(1e-3));
+  // Energy put in by hand between checks is still caught with the same wraps going on.
+  sys.p.vel[0].x *= 1.5;
+  CHECK_THROWS_AS(sys.run(20), InstabilityError);
+}
