@@ -158,6 +158,11 @@ Network ThermalCoupling::build_network(const DemSystem& sys) const {
       }
       const double R = p.radius[i];
       if (kind == "flux") {
+        // Heat flux q'' (W/m2) through the wall into the particles touching it, each taking
+        // q'' pi R^2 (its projected area: a dense monolayer covers ~0.9 of the wall, so the power
+        // delivered is ~0.9 q'' A). Limited to strip_x0_m <= x <= strip_x1_m when a strip is given.
+        const bool strip = bc.at("strip_x1_m") > bc.at("strip_x0_m");
+        if (strip && (cp.point.x < bc.at("strip_x0_m") || cp.point.x > bc.at("strip_x1_m"))) continue;
         if (wdelta[c] > 0) net.flow.push_back({i, bc.at("flux_W_m2") * M_PI * R * R, kWallFlux});
         continue;
       }

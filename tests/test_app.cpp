@@ -145,6 +145,42 @@ TEST_CASE("a radiant heater heats the free surface through the coaxial-disk view
   CHECK(size_t(n) < b.sys->p.n_local / 2);  // ...not the buried ones
 }
 
+TEST_CASE("a wall heat flux over a strip goes only into the particles touching the strip", "[coupling][conservation]") {
+  // q'' = 1e5 W/m2 through the floor; each touching particle takes q'' pi R^2, so the power is
+  // q'' x (the projected area of the touching layer): between 0.5 and 1 of the wall area it covers.
+  const double q = 1e5, L = 0.004;
+  const std::string th = "[thermal]\ncoupling_interval_steps = 20\nconvection = false\nradiation_surroundings = false\n"
+                         "gas_gap_conduction = false\ncontact_conduction = false\nradiation_in_bed = false\n";
+  auto heat_in = [&](const std::vector<std::string>& sets, double& T_in, double& T_out) {
+    Bed b(bed_case(296.15, th), sets);
+    b.sys->run(30000);  // fall onto the floor and settle, 15 ms
+    const double E0 = b.tc->energy_by_path()[thermal::kWallFlux];
+    b.sys->run(4000);
+    const double Q = b.tc->energy_by_path()[thermal::kWallFlux] - E0;
+    T_in = T_out = 0;
+    int ni = 0, no = 0;
+    for (size_t i = 0; i < b.sys->p.n_local; ++i)
+      if (b.sys->p.pos[i].z < 1.1 * b.sys->p.radius[i]) {
+        (b.sys->p.pos[i].x < 0.5 * L ? T_in : T_out) += b.sys->p.temperature[i];
+        ++(b.sys->p.pos[i].x < 0.5 * L ? ni : no);
+      }
+    T_in /= ni;
+    T_out /= no;
+    CHECK(b.tc->closure_error(*b.sys) < 1e-6);
+    return Q / (4000 * 5e-7);  // W
+  };
+  double Ti, To;
+  const double P_all = heat_in({"wall.0.thermal_bc=\"flux\"", "wall.0.heat_flux_W_m2=1e5"}, Ti, To);
+  CHECK(P_all > 0.5 * q * L * L);
+  CHECK(P_all < 1.0 * q * L * L);
+  const double P_strip = heat_in({"wall.0.thermal_bc=\"flux\"", "wall.0.heat_flux_W_m2=1e5", "wall.0.strip_x0_m=0.0",
+                                  "wall.0.strip_x1_m=0.002"}, Ti, To);
+  INFO("whole wall " << P_all << " W, strip " << P_strip << " W; bottom layer " << Ti << " K in, " << To << " K out");
+  CHECK(P_strip == Approx(0.5 * P_all).epsilon(0.2));
+  CHECK(To == Approx(296.15).margin(1e-9));  // no heat outside the strip (every other path off)
+  CHECK(Ti > 296.15 + 0.1);
+}
+
 TEST_CASE("one-way heat transfer leaves the flow bit for bit as the fixed-temperature run", "[coupling][determinism]") {
   Bed fixed(bed_case(1073.15, ""));
   Bed oneway(bed_case(1073.15, "[thermal]\ncoupling = \"one_way\"\ncoupling_interval_steps = 10\n"));
