@@ -7,7 +7,7 @@ frame: x down the slope, z normal), a resin back wall at x = 0, particles of the
 mix topped up every 20 ms in a 10 mm inlet box at phi = 0.5 with 0.1 m/s, an outlet at x = 50 mm,
 E / 1e4 (Table 2.3: E moves the mean velocity by ~1% per 20%; here the reduction is checked against
 E / 1e3 in docs), dt = 2 us (16% of the smallest particle's Rayleigh time), an overlap limit of 10%
-of a radius (soft contacts), 0.4 s of flow (steady after about 0.2 s). Heated window (strip or
+of a radius (soft contacts), 0.8 s of flow (the outlet rate settles after about 0.4-0.5 s). Heated window (strip or
 flux) from x = 15 to 35 mm. Full form: the Chapter 3 geometry
 of cases/incline_hightemp with the same [thermal] tables (see docs for its cost).
 Variants: coupling = two_way | one_way | off (the fixed-temperature run).
@@ -31,7 +31,7 @@ def write(name, coupling):
         f"# Heated plane, quick: {name}, coupling {coupling}. Written by make_cases.py.",
         "[run]",
         f'name = "heated_plane_quick_{name}_{coupling}"',
-        "duration_s = 0.4",
+        "duration_s = 0.8",
         "dt_s = 2e-6",
         "seed = 1",
         "[output]",

@@ -9,10 +9,15 @@ temperature. Then heated_report.py on each, and the comparisons:
   - two-way against one-way and off: steady mass flow, t_s, outlet mixing-cup temperature;
   - refinement: |dT_outlet| < 1 K and |d mass flow| < the seed-to-seed spread;
   - attribution: the share of the two-way change in mass flow that each property group carries.
-Also the quick form against a less-reduced run (E / 1e3 instead of E / 1e4).
-Usage: run_quick.py OUT_DIR [--gransol build/gransol] [--jobs 2]
+Also the quick form against a less-reduced run (E / 1e3 instead of E / 1e4), three seeds of the
+attribution runs and of the fixed-temperature strip run (so the shares carry a seed spread), the
+hot-particle case on an adiabatic plane and the heated strip given a heat flux instead of 800 C.
+--continue-from OLD: a run whose directory in OLD holds checkpoints/final.h5 of a shorter run of
+the same case is copied and continued from it (gransol run --restart; a restart is bit-identical
+to the uninterrupted run, tests kill_restart and "restart from a checkpoint").
+Usage: run_quick.py OUT_DIR [--gransol build/gransol] [--jobs 2] [--continue-from OLD]
 """
-import argparse, csv, json, os, subprocess, sys
+import argparse, csv, json, os, shutil, subprocess, sys
 from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
@@ -22,8 +27,11 @@ ap = argparse.ArgumentParser()
 ap.add_argument("out")
 ap.add_argument("--gransol", default=os.path.join(ROOT, "build", "gransol"))
 ap.add_argument("--jobs", type=int, default=2)
+ap.add_argument("--continue-from", dest="cont", default=None)
 a = ap.parse_args()
-WALL_T = {"hot_particles": 296.15, "heated_strip": 1073.15, "irradiated": 296.15}
+WALL_T = {"hot_particles": 296.15, "heated_strip": 1073.15, "irradiated": 296.15, "hot_particles_adiabatic": 296.15,
+          "heated_strip_flux": 1073.15}  # (flux run: no wall temperature is modelled, its h is not reported)
+DURATION = 0.8  # s, as in the case files
 runs = {}
 for case in ("hot_particles", "heated_strip", "irradiated"):
     for c in ("twoway", "oneway", "off"):
@@ -34,16 +42,31 @@ runs["heated_strip_twoway_E1e-3"] = ("quick_heated_strip_twoway.toml", ["materia
 runs["heated_strip_twoway_interval6"] = ("quick_heated_strip_twoway.toml", ["thermal.coupling_interval_steps=6"])
 for s in (2, 3):
     runs[f"heated_strip_twoway_seed{s}"] = ("quick_heated_strip_twoway.toml", [f"run.seed={s}"])
-runs["heated_strip_twoway_friction_only"] = ("quick_heated_strip_twoway.toml", ['thermal.follow="friction_only"'])
-runs["heated_strip_twoway_elastic_only"] = ("quick_heated_strip_twoway.toml", ['thermal.follow="elastic_only"'])
+    runs[f"heated_strip_off_seed{s}"] = ("quick_heated_strip_off.toml", [f"run.seed={s}"])
+for g in ("friction_only", "elastic_only"):
+    runs[f"heated_strip_twoway_{g}"] = ("quick_heated_strip_twoway.toml", [f'thermal.follow="{g}"'])
+    for s in (2, 3):
+        runs[f"heated_strip_twoway_{g}_seed{s}"] = ("quick_heated_strip_twoway.toml", [f'thermal.follow="{g}"', f"run.seed={s}"])
+# Case 1's other floor: adiabatic instead of held at 23 C; case 2's other heating: 300 kW/m2 through the strip.
+runs["hot_particles_adiabatic_twoway"] = ("quick_hot_particles_twoway.toml", ['wall.0.thermal_bc="adiabatic"'])
+runs["heated_strip_flux_twoway"] = ("quick_heated_strip_twoway.toml", ['wall.0.thermal_bc="flux"', "wall.0.heat_flux_W_m2=3e5"])
 
 
 def run(name):
     case, sets = runs[name]
     d = os.path.join(a.out, name)
-    if os.path.exists(os.path.join(d, "summary.json")):
-        return name, 0.0
-    cmd = [a.gransol, "run", os.path.join(HERE, case), "--out", d, "--threads", "1", "--quiet", "--overwrite"]
+    if os.path.exists(os.path.join(d, "summary.json")):  # done already (not a shorter run copied in)
+        sm = json.load(open(os.path.join(d, "summary.json")))
+        if sm["observables"]["t_end_s"] >= DURATION - 1e-9:
+            return name, sm["timing_s"]["total"]
+    cmd = [a.gransol, "run", os.path.join(HERE, case), "--out", d, "--threads", "1", "--quiet"]
+    old = os.path.join(a.cont, name) if a.cont else None
+    if old and os.path.exists(os.path.join(old, "checkpoints", "final.h5")):
+        shutil.rmtree(d, ignore_errors=True)
+        shutil.copytree(old, d)
+        cmd += ["--restart", os.path.join(d, "checkpoints", "final.h5")]
+    else:
+        cmd += ["--overwrite"]
     for s in sets:
         cmd += ["--set", s]
     subprocess.run(cmd, check=True)
