@@ -10,6 +10,19 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# sqrt without errno: the code never reads errno, and with it GCC cannot vectorize the contact
+# batches (dem/contact_batch.hpp) because each sqrt might write memory. Results are unchanged.
+add_compile_options(-fno-math-errno)
+# The contact batches use the machine's widest vector units (AVX2/AVX-512 on the CI kind) when
+# built for the build machine itself; switch off for a binary that must run on older x86-64.
+option(GRANSOL_NATIVE "Compile for the build machine's instruction set (-march=native)" ON)
+if(GRANSOL_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-march=native" GRANSOL_HAS_MARCH_NATIVE)
+  if(GRANSOL_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 
 option(GRANSOL_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 if(GRANSOL_FUZZ_INSTRUMENT)

@@ -1,4 +1,5 @@
 #include "system.hpp"
+#include "contact_batch.hpp"
 #include <omp.h>
 #include <algorithm>
 #include <chrono>
@@ -377,8 +378,10 @@ void DemSystem::build_pairs() {
   const size_t np = pairs_.size();
   pair_shear_.assign(np, Vec3{});
   pair_roll_.assign(np, Vec3{});
-  pair_out_.resize(np);
-  pair_delta_.assign(np, 0.0);
+  pair_out_.assign(np, PairOut{});
+  // -1: "state unknown" (history is restored after this), so the first force evaluation clears
+  // every pair it finds apart; readers take delta <= 0 as "not touching".
+  pair_delta_.assign(np, -1.0);
   pair_fn_.assign(np, 0.0);
   refresh_pair_constants();
   // CSR of pairs per local particle, in pair order: the fixed summation order of the gather.
@@ -467,49 +470,73 @@ void DemSystem::compute_forces() {
   const ContactConstants* __restrict pk = pair_const_.data();
   const double coh = settings.cohesion_bond_number * std::sqrt(norm2(settings.gravity));  // F_c / m_c (N/kg)
 
+  // Pairs in fixed chunks (so the work split never depends on the thread count): first a sweep
+  // that finds the touching pairs of the chunk without a data-dependent branch (clearing the
+  // others' history and results), then the contact law on the touching ones, kLanes at a time
+  // (contact_batch.hpp) so square roots and divisions run in vector registers.
+  constexpr size_t kChunkPairs = 512;
+  constexpr int kLanes = 8;
+  const size_t nchunks = (np + kChunkPairs - 1) / kChunkPairs;
 #pragma omp parallel for schedule(static) if (np > kMinParallel)
-  for (size_t k = 0; k < np; ++k) {
-    const uint32_t a = pr[k].a, b = pr[k].b;
-    const Vec3 d = x[a] - x[b];
-    const double rs = R[a] + R[b];
-    const double r2 = norm2(d);
-    if (r2 >= rs * rs) {
-      shear[k] = Vec3{};
-      roll[k] = Vec3{};
-      po[k] = PairOut{};
-      od[k] = 0;
-      ofn[k] = 0;
-      continue;
+  for (size_t ch = 0; ch < nchunks; ++ch) {
+    const size_t k0 = ch * kChunkPairs, k1 = std::min(np, k0 + kChunkPairs);
+    uint32_t touching[kChunkPairs];
+    int nt = 0;
+    for (size_t k = k0; k < k1; ++k) {
+      const uint32_t a = pr[k].a, b = pr[k].b;
+      const double rs = R[a] + R[b];
+      const bool t = norm2(x[a] - x[b]) < rs * rs;
+      touching[nt] = uint32_t(k);
+      nt += t;
+      // A contact that opened loses its history and result. Pairs apart at the last evaluation
+      // (delta 0) are clear already: the branch is taken rarely and predicts well, and the
+      // sweep writes nothing for the many pairs that stay apart.
+      if (!t && od[k] != 0) {
+        shear[k] = Vec3{};
+        roll[k] = Vec3{};
+        po[k] = PairOut{};
+        od[k] = 0;
+        ofn[k] = 0;
+      }
     }
-    const double r = std::sqrt(r2);
-    ContactGeometry g;
-    g.n = d * (1.0 / r);
-    g.delta = rs - r;
-    g.v_rel = v[a] - v[b];
-    g.omega_i = w[a];
-    g.omega_j = w[b];
-    g.R_i = R[a];
-    g.R_j = R[b];
-    const PairPropertyTable& t = tab[mat[a] * nm + mat[b]];
-    ContactParams cp;
-    cp.k = pk[k];
-    if constexpr (VarT) {
-      const double Tc = 0.5 * (T[a] + T[b]);
-      cp.beta = t.temperature_dependent ? t.beta_T(Tc) : t.beta;
-      cp.mu_s = t.temperature_dependent ? t.mu_s_T(Tc) : t.mu_s;
-      cp.mu_r = t.temperature_dependent ? t.mu_r_T(Tc) : t.mu_r;
-    } else {
-      cp.beta = t.beta;
-      cp.mu_s = t.mu_s;
-      cp.mu_r = t.mu_r;
+    ContactBatch<kLanes> bt;
+    for (int s0 = 0; s0 < nt; s0 += kLanes) {
+      const int nv = std::min(kLanes, nt - s0);
+      for (int l = 0; l < kLanes; ++l) {
+        const uint32_t k = touching[s0 + std::min(l, nv - 1)];  // spare lanes repeat the last contact, unsaved
+        const uint32_t a = pr[k].a, b = pr[k].b;
+        const Vec3 d = x[a] - x[b], dv = v[a] - v[b];
+        bt.dx[l] = d.x; bt.dy[l] = d.y; bt.dz[l] = d.z;
+        bt.rsum[l] = R[a] + R[b];
+        bt.vx[l] = dv.x; bt.vy[l] = dv.y; bt.vz[l] = dv.z;
+        bt.wix[l] = w[a].x; bt.wiy[l] = w[a].y; bt.wiz[l] = w[a].z;
+        bt.wjx[l] = w[b].x; bt.wjy[l] = w[b].y; bt.wjz[l] = w[b].z;
+        bt.Ri[l] = R[a]; bt.Rj[l] = R[b];
+        const ContactConstants& kc = pk[k];
+        bt.E_eff[l] = kc.E_eff; bt.G_eff[l] = kc.G_eff; bt.R_eff[l] = kc.R_eff; bt.An[l] = kc.An; bt.At[l] = kc.At;
+        const PairPropertyTable& t = tab[mat[a] * nm + mat[b]];
+        if constexpr (VarT) {
+          const double Tc = 0.5 * (T[a] + T[b]);
+          bt.beta[l] = t.temperature_dependent ? t.beta_T(Tc) : t.beta;
+          bt.mu_s[l] = t.temperature_dependent ? t.mu_s_T(Tc) : t.mu_s;
+          bt.mu_r[l] = t.temperature_dependent ? t.mu_r_T(Tc) : t.mu_r;
+        } else {
+          bt.beta[l] = t.beta; bt.mu_s[l] = t.mu_s; bt.mu_r[l] = t.mu_r;
+        }
+        bt.f_coh[l] = coh > 0 ? coh * 2.0 * m[a] * m[b] / (m[a] + m[b]) : 0.0;
+        bt.sx[l] = shear[k].x; bt.sy[l] = shear[k].y; bt.sz[l] = shear[k].z;
+        bt.mx[l] = roll[k].x; bt.my[l] = roll[k].y; bt.mz[l] = roll[k].z;
+      }
+      contact_force_batch<RM, kLanes>(bt, dt, limit);
+      for (int l = 0; l < nv; ++l) {
+        const uint32_t k = touching[s0 + l];
+        po[k] = PairOut{{bt.Fx[l], bt.Fy[l], bt.Fz[l]}, {bt.Tix[l], bt.Tiy[l], bt.Tiz[l]}, {bt.Tjx[l], bt.Tjy[l], bt.Tjz[l]}};
+        od[k] = bt.delta[l];
+        ofn[k] = bt.Fn[l];
+        shear[k] = {bt.sx[l], bt.sy[l], bt.sz[l]};
+        roll[k] = {bt.mx[l], bt.my[l], bt.mz[l]};
+      }
     }
-    cp.dt = dt;
-    cp.limit_force = limit;
-    cp.f_cohesion = coh > 0 ? coh * 2.0 * m[a] * m[b] / (m[a] + m[b]) : 0.0;
-    const ContactResult res = contact_force<RM>(g, cp, shear[k], roll[k]);
-    po[k] = PairOut{res.force_i, res.torque_i, res.torque_j};
-    od[k] = g.delta;
-    ofn[k] = res.Fn;
   }
 
   // Per particle: gather pair results in a fixed order, add walls and gravity, second half-kick.

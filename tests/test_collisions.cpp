@@ -1,6 +1,8 @@
 // Analytic checks of the contact law: head-on collisions (restitution, Hertz contact time).
 #include "dem_fixture.hpp"
+#include "dem/contact_batch.hpp"
 #include <catch2/catch.hpp>
+#include <random>
 
 using namespace gransol::test;
 
@@ -145,4 +147,85 @@ TEST_CASE("STL mesh wall: a sphere on a shared triangle edge gets one contact, a
   CHECK(max_contacts == 1);
   CHECK(sys.p.vel[0].z / v == Approx(e).epsilon(0.02));
   std::filesystem::remove(path);
+}
+
+namespace {
+template <RollingModel RM>
+void batch_matches_scalar(uint64_t seed) {
+  // Random contacts of the bench's kind (particle-particle and particle-wall, R 0.14-0.31 mm,
+  // overlaps up to 1% of R, speeds 0-1 m/s, spins 0-1e3 rad/s) with random history, a share of
+  // them far past the Coulomb or rolling cap, some with no history and some with mu_s = 0.
+  constexpr int W = 8;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1, 1), P(0, 1);
+  int n_slide = 0, n_stick = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    ContactBatch<W> b;
+    ContactGeometry g[W];
+    ContactParams cp[W];
+    Vec3 sh[W], ro[W];
+    for (int l = 0; l < W; ++l) {
+      const bool wall = P(rng) < 0.3;
+      const double Ri = 1.4e-4 + 1.7e-4 * P(rng), Rj = wall ? 0.0 : 1.4e-4 + 1.7e-4 * P(rng);
+      const double delta = 1e-2 * Ri * P(rng) + 1e-9;
+      Vec3 n{U(rng), U(rng), U(rng)};
+      n *= 1.0 / std::sqrt(norm2(n));
+      const double dist = (wall ? Ri : Ri + Rj) - delta;
+      const Vec3 d = n * dist;
+      b.dx[l] = d.x; b.dy[l] = d.y; b.dz[l] = d.z;
+      b.rsum[l] = wall ? Ri : Ri + Rj;
+      g[l].n = d * (1.0 / std::sqrt(norm2(d)));
+      g[l].delta = b.rsum[l] - std::sqrt(norm2(d));
+      g[l].v_rel = {U(rng), U(rng), U(rng)};
+      g[l].omega_i = Vec3{U(rng), U(rng), U(rng)} * 1e3;
+      g[l].omega_j = wall ? Vec3{} : Vec3{U(rng), U(rng), U(rng)} * 1e3;
+      g[l].R_i = Ri; g[l].R_j = Rj;
+      const double Ee = 1.26e8 * (0.5 + P(rng)), Ge = 0.4 * Ee, Re = wall ? Ri : Ri * Rj / (Ri + Rj);
+      const double me = 3270 * 4.0 / 3.0 * M_PI * Ri * Ri * Ri * (wall ? 1.0 : 0.5);
+      cp[l].k = contact_constants(Ee, Ge, Re, me);
+      cp[l].beta = restitution_beta(0.3 + 0.6 * P(rng));
+      cp[l].mu_s = P(rng) < 0.1 ? 0.0 : 0.8 * P(rng);
+      cp[l].mu_r = 0.4 * P(rng);
+      cp[l].dt = 5e-7;
+      cp[l].limit_force = false;
+      cp[l].f_cohesion = P(rng) < 0.2 ? 1e-6 * P(rng) : 0.0;
+      const double sscale = P(rng) < 0.2 ? 0.0 : std::pow(10.0, -9 + 4 * P(rng));  // none, small or far past the cap
+      sh[l] = Vec3{U(rng), U(rng), U(rng)} * sscale;
+      ro[l] = Vec3{U(rng), U(rng), U(rng)} * (P(rng) < 0.3 ? 0.0 : std::pow(10.0, -12 + 4 * P(rng)));
+      b.vx[l] = g[l].v_rel.x; b.vy[l] = g[l].v_rel.y; b.vz[l] = g[l].v_rel.z;
+      b.wix[l] = g[l].omega_i.x; b.wiy[l] = g[l].omega_i.y; b.wiz[l] = g[l].omega_i.z;
+      b.wjx[l] = g[l].omega_j.x; b.wjy[l] = g[l].omega_j.y; b.wjz[l] = g[l].omega_j.z;
+      b.Ri[l] = Ri; b.Rj[l] = Rj;
+      b.E_eff[l] = cp[l].k.E_eff; b.G_eff[l] = cp[l].k.G_eff; b.R_eff[l] = cp[l].k.R_eff; b.An[l] = cp[l].k.An; b.At[l] = cp[l].k.At;
+      b.beta[l] = cp[l].beta; b.mu_s[l] = cp[l].mu_s; b.mu_r[l] = cp[l].mu_r; b.f_coh[l] = cp[l].f_cohesion;
+      b.sx[l] = sh[l].x; b.sy[l] = sh[l].y; b.sz[l] = sh[l].z;
+      b.mx[l] = ro[l].x; b.my[l] = ro[l].y; b.mz[l] = ro[l].z;
+    }
+    contact_force_batch<RM, W>(b, 5e-7, false);
+    for (int l = 0; l < W; ++l) {
+      const ContactResult r = contact_force<RM>(g[l], cp[l], sh[l], ro[l]);
+      const Vec3 Ft = r.force_i - g[l].n * dot(r.force_i, g[l].n);  // tangential part
+      if (cp[l].mu_s > 0) ++(std::sqrt(norm2(Ft)) >= 0.999999 * cp[l].mu_s * std::fabs(r.Fn) ? n_slide : n_stick);
+      auto same = [](const Vec3& a, const Vec3& bb) {
+        const double s = std::max(std::sqrt(norm2(a)), 1e-300);
+        return std::sqrt(norm2(a - bb)) <= 1e-12 * s + 1e-300;
+      };
+      CHECK(b.delta[l] == Approx(g[l].delta).epsilon(1e-12));
+      CHECK(b.Fn[l] == Approx(r.Fn).epsilon(1e-12));
+      CHECK(same(r.force_i, {b.Fx[l], b.Fy[l], b.Fz[l]}));
+      CHECK(same(r.torque_i, {b.Tix[l], b.Tiy[l], b.Tiz[l]}));
+      CHECK(same(r.torque_j, {b.Tjx[l], b.Tjy[l], b.Tjz[l]}));
+      CHECK(same(sh[l], {b.sx[l], b.sy[l], b.sz[l]}));
+      CHECK(same(ro[l], {b.mx[l], b.my[l], b.mz[l]}));
+    }
+  }
+  CHECK(n_slide > 100);  // both branches of the Coulomb limit were exercised
+  CHECK(n_stick > 100);
+}
+}  // namespace
+
+TEST_CASE("the vectorised contact batch equals the scalar contact law on random contacts", "[analytic][collision]") {
+  SECTION("CDT") { batch_matches_scalar<RollingModel::CDT>(11); }
+  SECTION("EPSD2") { batch_matches_scalar<RollingModel::EPSD2>(12); }
+  SECTION("none") { batch_matches_scalar<RollingModel::None>(13); }
 }
