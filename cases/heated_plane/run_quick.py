@@ -82,7 +82,7 @@ rep = {}
 for name in runs:
     d = os.path.join(a.out, name)
     case = name.split("_twoway")[0].split("_oneway")[0].split("_off")[0]
-    if name.endswith("_off"):
+    if "_off" in name:  # no thermal module: only the flow part of the report applies
         out = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "heated_report.py"), d, "--wall-T", str(WALL_T[case])],
                              capture_output=True, text=True)
     else:
@@ -123,9 +123,32 @@ for k in ("steady_mass_flow_kg_s", "outlet_mixing_cup_T_steady_K", "h_mean_strip
 checks["refine4x_mass_flow_change_kg_s"] = dm
 checks["refine4x_outlet_T_below_1K"] = abs(dT) < 1.0
 checks["refine4x_mass_flow_below_seed_sd"] = abs(dm) < checks["heated_strip_twoway_seed_sd_mass_flow_kg_s"]
-m2, m1 = rep["heated_strip_twoway"]["steady_mass_flow_kg_s"], rep["heated_strip_oneway"]["steady_mass_flow_kg_s"]
+# Flow response with its seed spread: three seeds each of two-way and off (common random numbers:
+# seed s of every variant inserts the same particles at the same times).
+SEEDS = ("", "_seed2", "_seed3")
+flow = lambda n: rep[n]["steady_mass_flow_kg_s"]
+f2 = np.array([flow(f"heated_strip_twoway{s}") for s in SEEDS])
+f0 = np.array([flow(f"heated_strip_off{s}") for s in SEEDS])
+checks["heated_strip_off_seed_sd_mass_flow_kg_s"] = float(np.std(f0, ddof=1))
+d20 = f2 - f0
+checks["heated_strip_twoway_minus_off_per_seed_kg_s"] = d20.tolist()
+checks["heated_strip_twoway_minus_off_mean_kg_s"] = float(d20.mean())
+checks["heated_strip_twoway_minus_off_sem_kg_s"] = float(np.std(d20, ddof=1) / np.sqrt(len(d20)))
+checks["heated_strip_twoway_vs_off_pct"] = float(100 * d20.mean() / f0.mean())
+# Attribution: the share of the two-way change each property group carries, paired by seed.
 for g in ("friction_only", "elastic_only"):
-    mg = rep[f"heated_strip_twoway_{g}"]["steady_mass_flow_kg_s"]
-    checks[f"attribution_{g}_share_of_twoway_change"] = (mg - m1) / (m2 - m1) if m2 != m1 else None
+    fg = np.array([flow(f"heated_strip_twoway_{g}{s}") for s in SEEDS])
+    dg = fg - f0
+    share = dg.mean() / d20.mean() if d20.mean() != 0 else None
+    # delta-method sd of a ratio of two means of paired differences
+    if share is not None:
+        n = len(dg)
+        c = np.cov(dg, d20, ddof=1) / n
+        var = (c[0, 0] - 2 * share * c[0, 1] + share ** 2 * c[1, 1]) / d20.mean() ** 2
+        checks[f"attribution_{g}_share_of_twoway_change"] = float(share)
+        checks[f"attribution_{g}_share_sd"] = float(np.sqrt(max(var, 0.0)))
+    checks[f"attribution_{g}_change_per_seed_kg_s"] = dg.tolist()
+for n in rep:
+    checks.setdefault("t_steady_s", {})[n] = rep[n]["t_steady_s"]
 json.dump({"runs": rep, "checks": checks}, open(os.path.join(ROOT, "docs", "report", "heated_quick.json"), "w"), indent=1)
 print(json.dumps(checks, indent=1))
