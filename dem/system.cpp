@@ -481,11 +481,18 @@ void DemSystem::compute_forces() {
   for (size_t ch = 0; ch < nchunks; ++ch) {
     const size_t k0 = ch * kChunkPairs, k1 = std::min(np, k0 + kChunkPairs);
     uint32_t touching[kChunkPairs];
+    unsigned char is_touching[kChunkPairs];
+    const int nk = int(k1 - k0);
+#pragma omp simd
+    for (int q = 0; q < nk; ++q) {  // vectorised with gathers
+      const uint32_t a = pr[k0 + q].a, b = pr[k0 + q].b;
+      const double rs = R[a] + R[b];
+      const double dx = x[a].x - x[b].x, dy = x[a].y - x[b].y, dz = x[a].z - x[b].z;
+      is_touching[q] = dx * dx + dy * dy + dz * dz < rs * rs;
+    }
     int nt = 0;
     for (size_t k = k0; k < k1; ++k) {
-      const uint32_t a = pr[k].a, b = pr[k].b;
-      const double rs = R[a] + R[b];
-      const bool t = norm2(x[a] - x[b]) < rs * rs;
+      const bool t = is_touching[k - k0];
       touching[nt] = uint32_t(k);
       nt += t;
       // A contact that opened loses its history and result. Pairs apart at the last evaluation
