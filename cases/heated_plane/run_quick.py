@@ -43,10 +43,12 @@ runs["heated_strip_twoway_interval6"] = ("quick_heated_strip_twoway.toml", ["the
 for s in (2, 3):
     runs[f"heated_strip_twoway_seed{s}"] = ("quick_heated_strip_twoway.toml", [f"run.seed={s}"])
     runs[f"heated_strip_off_seed{s}"] = ("quick_heated_strip_off.toml", [f"run.seed={s}"])
-for g in ("friction_only", "elastic_only"):
-    runs[f"heated_strip_twoway_{g}"] = ("quick_heated_strip_twoway.toml", [f'thermal.follow="{g}"'])
-    for s in (2, 3):
-        runs[f"heated_strip_twoway_{g}_seed{s}"] = ("quick_heated_strip_twoway.toml", [f'thermal.follow="{g}"', f"run.seed={s}"])
+# Attribution: friction only (mu_s, mu_r follow temperature) on three seeds, elasticity only on one
+# (session 3 ran out of machine time for its other two seeds).
+ATTR_SEEDS = {"friction_only": ("", "_seed2", "_seed3"), "elastic_only": ("",)}
+for g, seeds in ATTR_SEEDS.items():
+    for s in seeds:
+        runs[f"heated_strip_twoway_{g}{s}"] = ("quick_heated_strip_twoway.toml", [f'thermal.follow="{g}"'] + ([f"run.seed={s[-1]}"] if s else []))
 # Case 1's other floor: adiabatic instead of held at 23 C; case 2's other heating: 300 kW/m2 through the strip.
 runs["hot_particles_adiabatic_twoway"] = ("quick_hot_particles_twoway.toml", ['wall.0.thermal_bc="adiabatic"'])
 runs["heated_strip_flux_twoway"] = ("quick_heated_strip_twoway.toml", ['wall.0.thermal_bc="flux"', "wall.0.heat_flux_W_m2=3e5"])
@@ -136,16 +138,17 @@ checks["heated_strip_twoway_minus_off_mean_kg_s"] = float(d20.mean())
 checks["heated_strip_twoway_minus_off_sem_kg_s"] = float(np.std(d20, ddof=1) / np.sqrt(len(d20)))
 checks["heated_strip_twoway_vs_off_pct"] = float(100 * d20.mean() / f0.mean())
 # Attribution: the share of the two-way change each property group carries, paired by seed.
-for g in ("friction_only", "elastic_only"):
-    fg = np.array([flow(f"heated_strip_twoway_{g}{s}") for s in SEEDS])
-    dg = fg - f0
-    share = dg.mean() / d20.mean() if d20.mean() != 0 else None
-    # delta-method sd of a ratio of two means of paired differences
-    if share is not None:
+for g, seeds in ATTR_SEEDS.items():
+    fg = np.array([flow(f"heated_strip_twoway_{g}{s}") for s in seeds])
+    dg = fg - f0[:len(seeds)]
+    d20s = d20[:len(seeds)]
+    share = dg.mean() / d20s.mean() if d20s.mean() != 0 else None
+    checks[f"attribution_{g}_share_of_twoway_change"] = float(share) if share is not None else None
+    # delta-method sd of a ratio of two means of paired differences (needs more than one seed)
+    if share is not None and len(dg) > 1:
         n = len(dg)
-        c = np.cov(dg, d20, ddof=1) / n
-        var = (c[0, 0] - 2 * share * c[0, 1] + share ** 2 * c[1, 1]) / d20.mean() ** 2
-        checks[f"attribution_{g}_share_of_twoway_change"] = float(share)
+        c = np.cov(dg, d20s, ddof=1) / n
+        var = (c[0, 0] - 2 * share * c[0, 1] + share ** 2 * c[1, 1]) / d20s.mean() ** 2
         checks[f"attribution_{g}_share_sd"] = float(np.sqrt(max(var, 0.0)))
     checks[f"attribution_{g}_change_per_seed_kg_s"] = dg.tolist()
 for n in rep:
