@@ -28,6 +28,7 @@ ap.add_argument("out")
 ap.add_argument("--gransol", default=os.path.join(ROOT, "build", "gransol"))
 ap.add_argument("--jobs", type=int, default=2)
 ap.add_argument("--continue-from", dest="cont", default=None)
+ap.add_argument("--no-variants", action="store_true", help="skip the adiabatic-plane and flux-strip runs")
 a = ap.parse_args()
 WALL_T = {"hot_particles": 296.15, "heated_strip": 1073.15, "irradiated": 296.15, "hot_particles_adiabatic": 296.15,
           "heated_strip_flux": 1073.15}  # (flux run: no wall temperature is modelled, its h is not reported)
@@ -50,8 +51,9 @@ for g, seeds in ATTR_SEEDS.items():
     for s in seeds:
         runs[f"heated_strip_twoway_{g}{s}"] = ("quick_heated_strip_twoway.toml", [f'thermal.follow="{g}"'] + ([f"run.seed={s[-1]}"] if s else []))
 # Case 1's other floor: adiabatic instead of held at 23 C; case 2's other heating: 300 kW/m2 through the strip.
-runs["hot_particles_adiabatic_twoway"] = ("quick_hot_particles_twoway.toml", ['wall.0.thermal_bc="adiabatic"'])
-runs["heated_strip_flux_twoway"] = ("quick_heated_strip_twoway.toml", ['wall.0.thermal_bc="flux"', "wall.0.heat_flux_W_m2=3e5"])
+if not a.no_variants:
+    runs["hot_particles_adiabatic_twoway"] = ("quick_hot_particles_twoway.toml", ['wall.0.thermal_bc="adiabatic"'])
+    runs["heated_strip_flux_twoway"] = ("quick_heated_strip_twoway.toml", ['wall.0.thermal_bc="flux"', "wall.0.heat_flux_W_m2=3e5"])
 
 
 def run(name):
