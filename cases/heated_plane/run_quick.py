@@ -41,6 +41,9 @@ for case in ("hot_particles", "heated_strip", "irradiated"):
 runs["heated_strip_twoway_E1e-3"] = ("quick_heated_strip_twoway.toml", ["materials.E_scale=1e-3", "run.dt_s=5e-7", "thermal.real_E_scale=1e3",
                                                                           "thermal.coupling_interval_steps=96", "contact.max_overlap_fraction=0.05"])
 runs["heated_strip_twoway_interval6"] = ("quick_heated_strip_twoway.toml", ["thermal.coupling_interval_steps=6"])
+# One-way, the flow is the same bit for bit at either interval, so this isolates the interval's
+# effect on the temperatures from the flow's chaotic divergence that a two-way refinement adds.
+runs["heated_strip_oneway_interval6"] = ("quick_heated_strip_oneway.toml", ["thermal.coupling_interval_steps=6"])
 for s in (2, 3):
     runs[f"heated_strip_twoway_seed{s}"] = ("quick_heated_strip_twoway.toml", [f"run.seed={s}"])
     runs[f"heated_strip_off_seed{s}"] = ("quick_heated_strip_off.toml", [f"run.seed={s}"])
@@ -108,6 +111,19 @@ def events(name):
     return [(r["t_s"], r["id"], r["x_m"], r["y_m"], r["z_m"], r["vx_m_s"], r["vy_m_s"], r["vz_m_s"]) for r in rows]
 
 
+def window(name, t0=0.6, t1=0.8):
+    """Outlet mixing-cup temperature (K) and mass rate (kg/s) over a window common to every run. The
+    outlet temperature of the heated cases still rises at 0.8 s (~75 K/s in the strip case) after the
+    mass flow has settled (t_s 0.36-0.68 s), so temperatures are compared over the same window."""
+    rows = list(csv.DictReader(open(os.path.join(a.out, name, "mass_out.csv"))))
+    t = np.array([float(r["t_s"]) for r in rows]); m = np.array([float(r["mass_kg"]) for r in rows])
+    T = np.array([float(r["temperature_K"]) for r in rows])
+    s = (t >= t0) & (t < t1)
+    return float((m[s] * T[s]).sum() / m[s].sum()), float(m[s].sum() / (t1 - t0))
+
+
+for n in rep:
+    rep[n]["outlet_T_window_0.6_0.8_K"], rep[n]["mass_rate_window_0.6_0.8_kg_s"] = window(n)
 checks = {}
 for case in ("hot_particles", "heated_strip", "irradiated"):
     checks[f"{case}_oneway_flow_equals_off_bitwise"] = events(f"{case}_oneway") == events(f"{case}_off")
@@ -121,10 +137,18 @@ checks["heated_strip_twoway_seed_sd_outlet_T_K"] = float(np.std(Ts, ddof=1))
 dT = rep["heated_strip_twoway_interval6"]["outlet_mixing_cup_T_steady_K"] - rep["heated_strip_twoway"]["outlet_mixing_cup_T_steady_K"]
 dm = rep["heated_strip_twoway_interval6"]["steady_mass_flow_kg_s"] - rep["heated_strip_twoway"]["steady_mass_flow_kg_s"]
 checks["refine4x_outlet_T_change_K"] = dT
-for k in ("steady_mass_flow_kg_s", "outlet_mixing_cup_T_steady_K", "h_mean_strip_W_m2K", "t_steady_s"):
+for k in ("steady_mass_flow_kg_s", "outlet_mixing_cup_T_steady_K", "outlet_T_window_0.6_0.8_K", "h_mean_strip_W_m2K", "t_steady_s"):
     q, r = rep["heated_strip_twoway"][k], rep["heated_strip_twoway_E1e-3"][k]
     checks[f"E1e-4_vs_E1e-3_{k}"] = [q, r]
 checks["refine4x_mass_flow_change_kg_s"] = dm
+checks["refine4x_outlet_T_change_common_window_K"] = (rep["heated_strip_twoway_interval6"]["outlet_T_window_0.6_0.8_K"] -
+                                                     rep["heated_strip_twoway"]["outlet_T_window_0.6_0.8_K"])
+checks["refine4x_outlet_T_common_window_below_1K"] = abs(checks["refine4x_outlet_T_change_common_window_K"]) < 1.0
+checks["heated_strip_twoway_seed_sd_outlet_T_common_window_K"] = float(np.std(
+    [rep[f"heated_strip_twoway{s}"]["outlet_T_window_0.6_0.8_K"] for s in ("", "_seed2", "_seed3")], ddof=1))
+checks["refine4x_oneway_outlet_T_change_K"] = (rep["heated_strip_oneway_interval6"]["outlet_mixing_cup_T_steady_K"] -
+                                              rep["heated_strip_oneway"]["outlet_mixing_cup_T_steady_K"])
+checks["refine4x_oneway_flow_bitwise_same"] = events("heated_strip_oneway_interval6") == events("heated_strip_oneway")
 checks["refine4x_outlet_T_below_1K"] = abs(dT) < 1.0
 checks["refine4x_mass_flow_below_seed_sd"] = abs(dm) < checks["heated_strip_twoway_seed_sd_mass_flow_kg_s"]
 # Flow response with its seed spread: three seeds each of two-way and off (common random numbers:
