@@ -445,6 +445,22 @@ void DemSystem::build_walls() {
 }
 
 // ---------------------------------------------------------------- forces
+// Damping ratio, sliding and rolling friction of a contact: at the contact temperature Tc (K, the
+// mean of the partners') when the pair's table follows temperature, else the constants.
+template <bool VarT>
+[[gnu::always_inline]] inline void contact_properties(const PairPropertyTable& t, double Tc, double& beta, double& mu_s,
+                                                      double& mu_r) {
+  if (VarT && t.temperature_dependent) {
+    beta = t.beta_T(Tc);
+    mu_s = t.mu_s_T(Tc);
+    mu_r = t.mu_r_T(Tc);
+  } else {
+    beta = t.beta;
+    mu_s = t.mu_s;
+    mu_r = t.mu_r;
+  }
+}
+
 template <RollingModel RM, bool VarT>
 void DemSystem::compute_forces() {
   const size_t np = pairs_.size(), nl = p.n_local;
@@ -521,15 +537,7 @@ void DemSystem::compute_forces() {
         bt.Ri[l] = R[a]; bt.Rj[l] = R[b];
         const ContactConstants& kc = pk[k];
         bt.E_eff[l] = kc.E_eff; bt.G_eff[l] = kc.G_eff; bt.R_eff[l] = kc.R_eff; bt.An[l] = kc.An; bt.At[l] = kc.At;
-        const PairPropertyTable& t = tab[mat[a] * nm + mat[b]];
-        if constexpr (VarT) {
-          const double Tc = 0.5 * (T[a] + T[b]);
-          bt.beta[l] = t.temperature_dependent ? t.beta_T(Tc) : t.beta;
-          bt.mu_s[l] = t.temperature_dependent ? t.mu_s_T(Tc) : t.mu_s;
-          bt.mu_r[l] = t.temperature_dependent ? t.mu_r_T(Tc) : t.mu_r;
-        } else {
-          bt.beta[l] = t.beta; bt.mu_s[l] = t.mu_s; bt.mu_r[l] = t.mu_r;
-        }
+        contact_properties<VarT>(tab[mat[a] * nm + mat[b]], VarT ? 0.5 * (T[a] + T[b]) : 0.0, bt.beta[l], bt.mu_s[l], bt.mu_r[l]);
         bt.f_coh[l] = coh > 0 ? coh * 2.0 * m[a] * m[b] / (m[a] + m[b]) : 0.0;
         bt.sx[l] = shear[k].x; bt.sy[l] = shear[k].y; bt.sz[l] = shear[k].z;
         bt.mx[l] = roll[k].x; bt.my[l] = roll[k].y; bt.mz[l] = roll[k].z;
@@ -620,19 +628,10 @@ void DemSystem::compute_forces() {
         g.omega_j = Vec3{};
         g.R_i = R[i];
         g.R_j = 0;
-        const PairPropertyTable& t = tab[mat[i] * nm + we.material];
         ContactParams cp;
         cp.k = contact_constants(1.0 / (cn[i] + wcn[we_i]), 1.0 / (ct[i] + wct[we_i]), R[i], m[i]);
-        if constexpr (VarT) {
-          const double Tc = 0.5 * (T[i] + we.temperature_K);
-          cp.beta = t.temperature_dependent ? t.beta_T(Tc) : t.beta;
-          cp.mu_s = t.temperature_dependent ? t.mu_s_T(Tc) : t.mu_s;
-          cp.mu_r = t.temperature_dependent ? t.mu_r_T(Tc) : t.mu_r;
-        } else {
-          cp.beta = t.beta;
-          cp.mu_s = t.mu_s;
-          cp.mu_r = t.mu_r;
-        }
+        contact_properties<VarT>(tab[mat[i] * nm + we.material], VarT ? 0.5 * (T[i] + we.temperature_K) : 0.0, cp.beta, cp.mu_s,
+                                 cp.mu_r);
         cp.dt = dt;
         cp.limit_force = limit;
         cp.f_cohesion = coh * m[i];
