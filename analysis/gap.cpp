@@ -165,6 +165,108 @@ std::vector<Share> gap_shares(const std::vector<double>& model, const std::vecto
   return out;
 }
 
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+std::vector<std::vector<double>> seed_signatures_at(const Candidate& c, double s) {
+  std::vector<std::vector<double>> out;
+  if (c.seed_sig.empty() || c.seed_sig.size() != c.levels.size()) return out;
+  const size_t n_seeds = c.seed_sig[0].size();
+  for (size_t k = 0; k < n_seeds; ++k) {
+    Candidate one{c.name, c.levels, {}, {}};
+    for (size_t l = 0; l < c.levels.size(); ++l) one.sig.push_back(c.seed_sig[l][k]);
+    out.push_back(signature_at(one, s));
+  }
+  return out;
+}
+
+// V(x) = sum over points of var(seed mean of x) / u^2, from per-seed vectors (n >= 2; 0 otherwise).
+static double var_mean_u2(const std::vector<std::vector<double>>& x, const std::vector<double>& u) {
+  const size_t n = x.size();
+  if (n < 2) return 0.0;
+  double acc = 0;
+  for (size_t i = 0; i < u.size(); ++i) {
+    double m = 0;
+    for (size_t k = 0; k < n; ++k) m += x[k][i];
+    m /= double(n);
+    double v = 0;
+    for (size_t k = 0; k < n; ++k) v += (x[k][i] - m) * (x[k][i] - m);
+    acc += v / double(n - 1) / double(n) / (u[i] * u[i]);
+  }
+  return acc;
+}
+
+static std::vector<std::vector<double>> combine(const std::vector<std::vector<double>>& x, const std::vector<std::vector<double>>& y,
+                                                double sign) {
+  std::vector<std::vector<double>> out;
+  if (x.size() != y.size()) return out;
+  for (size_t k = 0; k < x.size(); ++k) {
+    out.push_back(x[k]);
+    for (size_t i = 0; i < out[k].size(); ++i) out[k][i] += sign * y[k][i];
+  }
+  return out;
+}
+
+Power power_of(const Candidate& a, double strength, const std::vector<Candidate>& others,
+               const std::vector<std::vector<double>>& base_seeds, const std::vector<double>& u, const Thresholds& t) {
+  Power p;
+  p.name = a.name;
+  p.strength = strength;
+  const auto sig = signature_at(a, strength);
+  const auto seeds_a = seed_signatures_at(a, strength);
+  const bool runs = !seeds_a.empty() && seeds_a.size() == base_seeds.size();
+  const double v_sig = var_mean_u2(seeds_a, u);
+  const double v_base = runs ? var_mean_u2(base_seeds, u) : 0.0;
+  const double v_xa = runs ? var_mean_u2(combine(base_seeds, seeds_a, 1.0), u) : 0.0;
+  p.sig_norm = sig_norm(sig, u);
+  p.noise_norm = std::sqrt(v_sig);
+  if (p.sig_norm > 0) {
+    const double removed_mean = p.sig_norm * p.sig_norm - v_sig + v_base - v_xa;
+    p.z_expected = removed_mean / (2 * p.sig_norm);
+    // detected: z >= z_effect and removed >= min_removed, i.e. z >= min_removed / (2 |sig|)
+    p.p_detect = normal_cdf(p.z_expected - std::max(t.z_effect, t.min_removed / (2 * p.sig_norm)));
+  }
+  p.p_first = p.p_detect;
+  for (const auto& b : others) {
+    if (b.name == a.name) continue;
+    auto dist = [&](double s) {
+      const auto sb = signature_at(b, s);
+      double acc = 0;
+      for (size_t i = 0; i < sig.size(); ++i) { const double d = (sig[i] - sb[i]) / u[i]; acc += d * d; }
+      return acc;
+    };
+    const double hb = b.levels.empty() ? 0.0 : b.levels.back();
+    const double sb = b.levels.size() == 1 ? hb : minimise(dist, 0.0, hb);
+    const auto seeds_b = seed_signatures_at(b, sb);
+    Confusion c;
+    c.name = b.name;
+    c.distance = std::sqrt(dist(sb));
+    const double d2 = c.distance * c.distance;
+    const bool both = !seeds_a.empty() && seeds_b.size() == seeds_a.size();
+    const double v_d = both ? var_mean_u2(combine(seeds_a, seeds_b, -1.0), u) : 0.0;
+    const double v_runs = runs && seeds_b.size() == base_seeds.size() ? var_mean_u2(combine(base_seeds, seeds_b, 1.0), u) - v_xa : 0.0;
+    c.p_confused = c.distance > 0 ? normal_cdf(-(d2 - v_d + v_runs) / (2 * c.distance)) : 0.5;
+    if (both) {
+      const double real2 = d2 - v_d, n0 = double(seeds_a.size());
+      c.seeds_to_separate = -1;
+      for (int n = 2; n <= 100 && real2 > 0; ++n) {
+        const double f = n0 / n, dn = std::sqrt(real2 + f * v_d);
+        if (normal_cdf(-(real2 + f * v_runs) / (2 * dn)) <= 0.05) { c.seeds_to_separate = n; break; }
+      }
+    }
+    p.p_first *= 1 - c.p_confused;
+    p.confusions.push_back(c);
+  }
+  std::sort(p.confusions.begin(), p.confusions.end(), [](auto& x, auto& y) { return x.p_confused > y.p_confused; });
+  return p;
+}
+
+std::vector<Power> design_power(const std::vector<Candidate>& cands, const std::vector<std::vector<double>>& base_seeds,
+                                const std::vector<double>& u, const Thresholds& t) {
+  std::vector<Power> out;
+  for (const auto& c : cands) out.push_back(power_of(c, c.levels.empty() ? 0.0 : c.levels.back(), cands, base_seeds, u, t));
+  return out;
+}
+
 bool gap_significant(double c, size_t n, const Thresholds& t) { return c - double(n) > t.z * std::sqrt(2.0 * double(n)); }
 bool effect_significant(const Fit& f, const Thresholds& t) { return f.removed >= t.min_removed && f.z >= t.z_effect; }
 

@@ -29,6 +29,9 @@ struct Candidate {
   std::string name;
   std::vector<double> levels;            // strengths the effect was run at (one level for a switch)
   std::vector<std::vector<double>> sig;  // [level][point]: mean over seeds of (effect run - baseline run, same seed)
+  // [level][seed][point]: the per-seed differences whose mean is sig (optional: without them the
+  // signature is taken as exact). Their spread is the signature's estimation noise.
+  std::vector<std::vector<std::vector<double>>> seed_sig;
 };
 std::vector<double> signature_at(const Candidate& c, double s);
 
@@ -65,5 +68,51 @@ std::vector<Share> gap_shares(const std::vector<double>& model, const std::vecto
 struct Thresholds { double z = 4.0, min_removed = 25.0, z_effect = 3.0; };
 bool effect_significant(const Fit& f, const Thresholds& t);
 bool gap_significant(double chi2, size_t n, const Thresholds& t);
+
+// What an observation design can see, before any measurement: for a candidate A whose signature
+// (at a given strength) were the whole truth, with noise of sd u at every point,
+//  - the fit of A removes |s|^2 + 2 s.eps (s = sig_A / u), so removed ~ N(|s|^2, (2|s|)^2) and
+//    z = removed / (2|s|) ~ N(|s|/2, 1): A is detected (removed >= min_removed and z >= z_effect)
+//    with probability p_detect = Phi(|s|/2 - max(z_effect, min_removed / (2|s|)));
+//  - another candidate B beats A when chi2(B) < chi2(A); with d = (sig_A - sig_B(s_B)) / u at B's
+//    best strength, chi2(B) - chi2(A) = |d|^2 + 2 d.eps ~ N(|d|^2, (2|d|)^2), so
+//    p_confused = Phi(-|d| / 2); distance = |d| (in units of u; < 2 means confused > 16% of the time);
+//  - p_first = p_detect x prod over B of (1 - p_confused(B)) (independence assumed).
+// A signature estimated from n seeds carries estimation noise (the chaotic flow's divergence
+// between effect and baseline runs). Write the truth as base0 + a + T (T: the truth run's own
+// randomness and the measurement noise, variance u^2 by construction of u), the baseline mean as
+// base0 + B (B its noise over the n seeds) and an effect's mean run as base0 + a + E_A. The
+// residual after A is T - E_A (the baseline noise cancels), before any effect a + T - B, so
+//  - removed(A) has mean |a|^2 + |B|^2 - |E_A|^2 = |sig_A|^2 - V(sig_A) + V(base) - V(X_A) and sd
+//    about 2 |sig_A|, hence z ~ N(mean / (2 |sig_A|), 1);
+//  - chi2(B) - chi2(A) has mean |d|^2 - V(sig_A - sig_B) + V(X_B) - V(X_A), d = (sig_A - sig_B(s_B))
+//    at B's best strength, sd 2 |d|;
+// where V(x) = sum_i var_i / u_i^2 of the seed mean of x, estimated from the per-seed values
+// (X_A,s = base_s + sig_A,s, the effect run of seed s). A signature that is mostly seed noise is
+// thus predicted undetectable, as it is. Approximations: Gaussian noise, the fitted strength of A
+// taken as its true strength, confusions independent of each other.
+// seeds_to_separate: with n seeds instead of n0 the V terms scale by n0 / n while the real part
+// |a - b|^2 = |d|^2 - V(sig_A - sig_B) stays; the smallest n <= 100 with p_confused <= 5%
+// (-1: none, the real difference is too small for more seeds to resolve; 0: no seed signatures).
+struct Confusion { std::string name; double distance = 0, p_confused = 0; int seeds_to_separate = 0; };
+struct Power {
+  std::string name;
+  double strength = 0;       // the strength the signature was taken at
+  double sig_norm = 0;       // |sig / u|
+  double noise_norm = 0;     // sqrt V(sig): the signature's estimation noise, in u (0 without seed signatures)
+  double z_expected = 0;     // |sig / u| / 2
+  double p_detect = 0;
+  double p_first = 0;
+  std::vector<Confusion> confusions;  // every other candidate, most often confused first
+};
+double normal_cdf(double x);
+// The candidate's per-seed signatures at strength s (empty without seed_sig).
+std::vector<std::vector<double>> seed_signatures_at(const Candidate& c, double s);
+// base_seeds: [seed][point] the baseline runs (empty: the run-variance terms are left out).
+Power power_of(const Candidate& a, double strength, const std::vector<Candidate>& others,
+               const std::vector<std::vector<double>>& base_seeds, const std::vector<double>& u, const Thresholds& t);
+// Each candidate at its top strength (switches: on) against all the others.
+std::vector<Power> design_power(const std::vector<Candidate>& cands, const std::vector<std::vector<double>>& base_seeds,
+                                const std::vector<double>& u, const Thresholds& t);
 
 }  // namespace gransol::analysis

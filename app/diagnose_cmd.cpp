@@ -388,7 +388,15 @@ struct Diagnosis {
   std::vector<std::pair<std::string, std::string>> not_applicable;
   std::vector<analysis::Share> by_obs, by_region, by_window, by_cell;
   std::string location;
+  std::vector<analysis::Candidate> cands;  // the applicable candidates' signatures at these points
+  std::vector<std::vector<double>> base_seeds;  // [seed][point] the baseline runs at these points
+  std::vector<analysis::Power> power;      // what this design can see of each (analysis/gap.hpp)
+  std::vector<analysis::Confusion> alike;  // candidates this design cannot tell from the top effect
 };
+
+// A candidate ranked above the true one at least this often (Phi(-1): two exact signatures 2 u
+// apart; analysis/gap.hpp) is one the design cannot tell from it.
+constexpr double kIndistinguishable = 0.1587;
 
 Diagnosis diagnose(const Spec& s, const std::vector<Observation>& obs, ValueCache& vc, const std::vector<EffectRuns>& lib) {
   Diagnosis D;
@@ -440,6 +448,21 @@ Diagnosis diagnose(const Spec& s, const std::vector<Observation>& obs, ValueCach
         sig.push_back(std::isnan(d) ? 0.0 : d);  // no particle there in the effect run: no signature
       }
       c.sig.push_back(sig);
+      // Per-seed differences (common random numbers: effect and baseline of the same seed), whose
+      // spread is the signature's estimation noise (analysis/gap.hpp, design power).
+      std::vector<std::vector<double>> per_seed;
+      for (long sd : s.seeds) {
+        const auto& ve = vc.at(run_label(r.e.name, lv, sd, r.e.has_strength()));
+        const auto& vb = vc.at("baseline_seed" + std::to_string(sd));
+        std::vector<double> dv;
+        for (size_t q = 0; q < D.used.size(); ++q) {
+          const size_t i = D.used[q];
+          const double d = ve[i] - vb[i];
+          dv.push_back(std::isnan(d) ? 0.0 : d);
+        }
+        per_seed.push_back(dv);
+      }
+      c.seed_sig.push_back(per_seed);
     }
     cands.push_back(c);
     D.ranked.push_back(analysis::fit_candidate(c, D.pts, D.u));
@@ -454,6 +477,14 @@ Diagnosis diagnose(const Spec& s, const std::vector<Observation>& obs, ValueCach
   std::vector<analysis::Candidate> sorted_c;
   for (size_t k : order) { sorted.push_back(D.ranked[k]); sorted_c.push_back(cands[k]); }
   D.ranked = sorted;
+  D.cands = sorted_c;
+  for (long sd : s.seeds) {
+    const auto& vb = vc.at("baseline_seed" + std::to_string(sd));
+    std::vector<double> v;
+    for (size_t i : D.used) v.push_back(vb[i]);
+    D.base_seeds.push_back(v);
+  }
+  D.power = analysis::design_power(sorted_c, D.base_seeds, D.u, s.thr);
   const size_t N = D.pts.size();
   // A targeted test: the best candidate's improvement on its own (see analysis/gap.hpp).
   const bool targeted = !D.ranked.empty() && analysis::effect_significant(D.ranked[0], s.thr);
@@ -466,6 +497,20 @@ Diagnosis diagnose(const Spec& s, const std::vector<Observation>& obs, ValueCach
     D.top_effect = D.ranked[0].name;
     const bool rest = analysis::gap_significant(D.ranked[0].chi2_after, N, s.thr);
     D.verdict = rest ? "partly explained by " + D.top_effect : "explained by " + D.top_effect;
+    // Which other candidates would fit as well, judged from the signatures alone (not the data).
+    const auto pw = analysis::power_of(sorted_c[0], D.ranked[0].strength, sorted_c, D.base_seeds, D.u, s.thr);
+    for (auto& c : pw.confusions)
+      if (c.p_confused >= kIndistinguishable) D.alike.push_back(c);
+    if (!D.alike.empty()) {
+      std::ostringstream o;
+      o << " (this design cannot tell it from";
+      for (size_t k = 0; k < D.alike.size(); ++k)
+        o << (k ? "," : "") << " " << D.alike[k].name << " (signature distance " << std::fixed << std::setprecision(1)
+          << D.alike[k].distance << " u, confused " << std::setprecision(0) << 100 * D.alike[k].p_confused << "% of the time; "
+          << (D.alike[k].seeds_to_separate > 0 ? "separable below 5% with " + std::to_string(D.alike[k].seeds_to_separate) + " seeds per run set"
+                                                : std::string("more seeds would not separate them")) << ")";
+      D.verdict += o.str() + ")";
+    }
     if (rest && s.try_pairs && sorted_c.size() >= 2) {
       const size_t m = std::min<size_t>(4, sorted_c.size());
       for (size_t a = 0; a < m; ++a)
@@ -542,7 +587,23 @@ std::string diagnosis_json(const Diagnosis& D, const Spec& s, const std::vector<
   o << "  \"not_applicable\": [";
   for (size_t k = 0; k < D.not_applicable.size(); ++k)
     o << (k ? ", " : "") << "{\"name\": " << jstr(D.not_applicable[k].first) << ", \"reason\": " << jstr(D.not_applicable[k].second) << "}";
-  o << "],\n  \"seeds\": [";
+  o << "],\n  \"indistinguishable_from_top\": [";
+  for (size_t k = 0; k < D.alike.size(); ++k)
+    o << (k ? ", " : "") << "{\"name\": " << jstr(D.alike[k].name) << ", \"distance_u\": " << jnum(D.alike[k].distance)
+      << ", \"p_confused\": " << jnum(D.alike[k].p_confused) << ", \"seeds_to_separate\": " << D.alike[k].seeds_to_separate << "}";
+  o << "],\n  \"design_power\": [\n";
+  for (size_t k = 0; k < D.power.size(); ++k) {
+    const auto& p = D.power[k];
+    o << "    {\"name\": " << jstr(p.name) << ", \"strength\": " << jnum(p.strength) << ", \"signature_norm_u\": " << jnum(p.sig_norm)
+      << ", \"noise_norm_u\": " << jnum(p.noise_norm)
+      << ", \"z_expected\": " << jnum(p.z_expected) << ", \"p_detect\": " << jnum(p.p_detect) << ", \"p_first\": " << jnum(p.p_first);
+    if (!p.confusions.empty())
+      o << ", \"closest\": " << jstr(p.confusions[0].name) << ", \"closest_distance_u\": " << jnum(p.confusions[0].distance)
+        << ", \"p_confused_with_closest\": " << jnum(p.confusions[0].p_confused)
+        << ", \"seeds_to_separate_from_closest\": " << p.confusions[0].seeds_to_separate;
+    o << "}" << (k + 1 < D.power.size() ? "," : "") << "\n";
+  }
+  o << "  ],\n  \"seeds\": [";
   for (size_t k = 0; k < s.seeds.size(); ++k) o << (k ? ", " : "") << s.seeds[k];
   o << "],\n  \"thresholds\": {\"gap_z\": " << jnum(s.thr.z) << ", \"min_removed_chi2\": " << jnum(s.thr.min_removed)
     << ", \"effect_z\": " << jnum(s.thr.z_effect) << "}\n}\n";
@@ -610,7 +671,23 @@ std::string diagnosis_md(const Diagnosis& D, const Spec& s) {
   if (D.has_pair)
     o << "\n\nBest pair (additive signatures assumed): " << D.pair.name << " (" << D.pair.strength << ") + " << D.pair.name_b << " ("
       << D.pair.strength_b << "): gap after " << std::sqrt(D.pair.chi2_after / N) << ".";
-  o << "\n\n## How far it shrinks\n\n";
+  o << "\n\n## What this design can see\n\nEach candidate's signature as if it were the whole truth (analysis/gap.hpp): "
+       "|sig/u| and the part of it that is seed noise (|eta/u|), the expected z of its fit ((|sig|^2 - 2|eta|^2) / (2|sig|)), the chance it is detected (removed >= "
+    << std::setprecision(0) << s.thr.min_removed << ", z >= " << s.thr.z_effect
+    << "), the candidate closest to it and the chance that one is ranked above it, and the chance it is ranked first.\n\n"
+       "| effect | strength | abs(sig/u) | of it seed noise | z expected | p detect | most confused with | distance (u) | p confused | p first |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (auto& p : D.power) {
+    o << "| " << p.name << " | " << std::setprecision(3) << p.strength << " | " << std::setprecision(1) << p.sig_norm << " | "
+      << p.noise_norm << " | " << p.z_expected << " | " << std::setprecision(2) << p.p_detect << " | ";
+    if (!p.confusions.empty())
+      o << p.confusions[0].name << " | " << std::setprecision(1) << p.confusions[0].distance << " | " << std::setprecision(2)
+        << p.confusions[0].p_confused;
+    else
+      o << " - | - | -";
+    o << " | " << std::setprecision(2) << p.p_first << " |\n";
+  }
+  o << "\n## How far it shrinks\n\n";
   o << residual_table(D, analysis::base_of(D.pts), "Before (baseline)");
   if (!D.ranked.empty()) {
     const auto& best = D.has_pair ? D.pair : D.ranked[0];
@@ -773,9 +850,12 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
   for (auto& r : lib) if (r.not_applicable.empty()) cats.push_back(r.e.name);
   cats.push_back("none");
   std::map<std::string, std::map<std::string, int>> confusion;
-  int n_eff = 0, n_first = 0, n_none = 0, n_none_ok = 0, n_shrink = 0, n_shrink_ok = 0;
+  int n_eff = 0, n_first = 0, n_none = 0, n_none_ok = 0, n_shrink = 0, n_shrink_ok = 0, n_alike = 0;
+  double p_first_sum = 0;  // the design-power prediction of n_first (analysis/gap.hpp)
+  std::map<std::string, std::pair<double, int>> pred_by_effect, hits_by_effect;
   std::ostringstream rows, tj;
-  rows << "| trial | withheld | strength | verdict | ranked first | reported shrink | true shrink |\n|---|---|---|---|---|---|---|\n";
+  rows << "| trial | withheld | strength | verdict | ranked first | predicted p first | reported shrink | true shrink |\n"
+          "|---|---|---|---|---|---|---|---|\n";
   fs::create_directories(out + "/trials");
   for (size_t k = 0; k < trials.size(); ++k) {
     const Trial& t = trials[k];
@@ -797,13 +877,26 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
     write_text(tdir + "/diagnosis.json", diagnosis_json(D, s, lib));
     const std::string answer = D.top_effect.empty() ? "none" : D.top_effect;
     confusion[t.effect][answer] += 1;
-    double rep = NAN, tru = NAN;
+    double rep = NAN, tru = NAN, p_pred = NAN;
     if (t.effect == "none") {
       ++n_none;
       n_none_ok += answer == "none";
     } else {
       ++n_eff;
       n_first += answer == t.effect;
+      // Named first, or named first with the withheld effect among those the design cannot tell
+      // from the answer (decided from the candidates' signatures, never from the truth).
+      n_alike += answer == t.effect ||
+                 std::any_of(D.alike.begin(), D.alike.end(), [&](const analysis::Confusion& c) { return c.name == t.effect; });
+      for (auto& c : D.cands)
+        if (c.name == t.effect) {
+          const auto pw = analysis::power_of(c, t.strength, D.cands, D.base_seeds, D.u, s.thr);
+          p_pred = pw.p_first;
+        }
+      p_first_sum += p_pred;
+      pred_by_effect[t.effect].first += p_pred;
+      pred_by_effect[t.effect].second += 1;
+      hits_by_effect[t.effect].first += answer == t.effect;
       // True shrinkage: the withheld effect at its true strength, on the candidates' seeds.
       auto m = seed_mean(tvc, s.seeds, [&](long sd) { return truth_label(t, sd); });
       std::vector<double> model;
@@ -818,11 +911,11 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
       }
     }
     rows << "| " << k << " | " << t.effect << " | " << (t.has_strength ? fmt_s(t.strength) : "-") << " | " << D.verdict << " | " << answer
-         << " | " << (std::isnan(rep) ? "-" : fmt_s(std::round(rep * 1000) / 10) + "%") << " | "
+         << " | " << (std::isnan(p_pred) ? "-" : fmt_s(std::round(p_pred * 100) / 100)) << " | " << (std::isnan(rep) ? "-" : fmt_s(std::round(rep * 1000) / 10) + "%") << " | "
          << (std::isnan(tru) ? "-" : fmt_s(std::round(tru * 1000) / 10) + "%") << " |\n";
     tj << (k ? ",\n" : "") << "    {\"trial\": " << k << ", \"withheld\": " << jstr(t.effect) << ", \"strength\": "
        << (t.has_strength ? jnum(t.strength) : "null") << ", \"truth_seed\": " << t.seed << ", \"answer\": " << jstr(answer)
-       << ", \"verdict\": " << jstr(D.verdict) << ", \"reported_shrink\": " << jnum(rep) << ", \"true_shrink\": " << jnum(tru)
+       << ", \"verdict\": " << jstr(D.verdict) << ", \"predicted_p_first\": " << jnum(p_pred) << ", \"reported_shrink\": " << jnum(rep) << ", \"true_shrink\": " << jnum(tru)
        << ", \"chi2_before\": " << jnum(D.chi2_before) << ", \"n_points\": " << D.pts.size() << "}";
     std::cerr << "selfcheck: trial " << k << ": withheld " << t.effect << ", answered " << answer << "\n";
   }
@@ -830,6 +923,8 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
                f_shrink = n_shrink ? double(n_shrink_ok) / n_shrink : NAN;
   std::ostringstream j;
   j << "{\n  \"trials\": " << trials.size() << ",\n  \"effect_trials\": " << n_eff << ",\n  \"ranked_first_fraction\": " << jnum(f_first)
+    << ",\n  \"predicted_ranked_first\": " << jnum(n_eff ? p_first_sum / n_eff : NAN)
+    << ",\n  \"ranked_first_or_indistinguishable_fraction\": " << jnum(n_eff ? double(n_alike) / n_eff : NAN)
     << ",\n  \"none_trials\": " << n_none << ",\n  \"no_gap_fraction\": " << jnum(f_none)
     << ",\n  \"shrink_within_15pct_fraction\": " << jnum(f_shrink) << ",\n  \"targets\": {\"ranked_first\": 0.9, \"no_gap\": 0.9, \"shrink_within_15pct\": true},\n"
     << "  \"confusion\": {";
@@ -853,6 +948,9 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
      << " observation points each, seeds";
   for (long sd : s.seeds) md << " " << sd;
   md << " for the candidates, truth seeds from " << s.truth_seed0 << ".\n\n- withheld effect ranked first: " << n_first << "/" << n_eff
+     << " (design-power prediction " << std::fixed << std::setprecision(1) << p_first_sum << ")" << std::defaultfloat
+     << "\n- withheld effect ranked first, or among the candidates the design cannot tell from the answer (confused at least "
+     << std::fixed << std::setprecision(0) << 100 * kIndistinguishable << std::defaultfloat << "% of the time): " << n_alike << "/" << n_eff
      << "\n- no-effect trials answered \"no significant gap\": " << n_none_ok << "/" << n_none
      << "\n- reported shrinkage within 15% of the true value (trials ranked correctly): " << n_shrink_ok << "/" << n_shrink
      << "\n\n## Confusion matrix (rows: withheld; columns: ranked first, 'none' = no effect named)\n\n| withheld \\ answer |";
@@ -865,6 +963,11 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
     for (auto& b : cats) md << " " << confusion[a][b] << " |";
     md << "\n";
   }
+  md << "\n## Predicted against found, per effect\n\nPredicted: the sum over its trials of the design-power p_first at the trial's "
+        "strength; found: trials where it was ranked first.\n\n| withheld | trials | predicted | found |\n|---|---|---|---|\n";
+  for (auto& [n, pr] : pred_by_effect)
+    md << "| " << n << " | " << pr.second << " | " << std::fixed << std::setprecision(2) << pr.first << std::defaultfloat << " | "
+       << hits_by_effect[n].first << " |\n";
   for (auto& [n, why] : s.excluded) md << "\nExcluded from the selfcheck: " << n << " (" << why << ").\n";
   md << "\n## Trials\n\n" << rows.str();
   write_text(out + "/selfcheck.md", md.str());

@@ -40,8 +40,12 @@ static int cmd_info(const std::string& path, const std::vector<std::string>& set
   std::cout << "time step: " << c.run.dt_s << " s (" << 100 * c.run.dt_s / tR << "% of the Rayleigh time)\n";
   std::cout << "steps: " << steps << "\n";
   const double ps = n * double(steps);
-  std::cout << "cost: " << ps << " particle-steps; at 1.2e7 particle-steps/s per core (gransol bench, 1 thread) about "
-            << ps / 1.2e7 / 3600 << " core-hours\n";
+  // The speed measured by `gransol bench` on one thread of this machine kind (docs/performance.md,
+  // session 3: 7.65e6 particle-steps/s, the DEM alone; heat transfer adds to it).
+  constexpr double kMeasuredRate = 7.65e6;
+  std::cout << "cost: " << ps << " particle-steps; at " << kMeasuredRate
+            << " particle-steps/s per core (gransol bench, 1 thread, docs/performance.md) about " << ps / kMeasuredRate / 3600
+            << " core-hours\n";
   return 0;
 }
 

@@ -10,7 +10,8 @@
   (Sullivan & Sabersky, Int. J. Heat Mass Transf. 18 (1975) 97): 1/h = chi d / (2 k_g) + 1/h_bed,
   h_bed = (2/sqrt(pi)) sqrt(k rho c_p U / L), with chi = 0.085 (their fitted wall-gap parameter);
 - the energy balance (heat by path from summary.json).
-- steady state: t_s where the outlet rate (40 ms bins) first stays within 15% of its final-half mean, the steady
+- steady state: t_s where the outlet rate (40 ms bins) first stays within 15% of its final-half mean and its
+  linear trend over the rest of the run stays below 5% (without the trend test a flow still rising 8% passed), the steady
   mass flow (trendline of Eq. 3.11 after t_s; kg/s for the modelled strip), and the mixing-cup
   outlet temperature over the steady window only.
 Usage: heated_report.py RUN_DIR [--wall-T K] [--strip x0 x1] [--from T]
@@ -27,6 +28,7 @@ ap.add_argument("dir")
 ap.add_argument("--wall-T", type=float, default=1073.15)
 ap.add_argument("--strip", type=float, nargs=2, default=[0.015, 0.035])
 ap.add_argument("--from", dest="t_from", type=float, default=None, help="start of the steady window, s (default: t_s)")
+ap.add_argument("--trend", type=float, default=0.05, help="steady: the rate's linear trend over the rest of the run below this fraction")
 ap.add_argument("--width", type=float, default=0.005, help="strip width across the flow, m")
 a = ap.parse_args()
 d = a.dir
@@ -39,15 +41,21 @@ if rows:
     rep["outlet_mass_kg"] = float(m.sum())
     t = np.array([float(r["t_s"]) for r in rows])
     t_end = json.load(open(os.path.join(d, "summary.json")))["observables"]["t_end_s"]
-    # Outlet rate in 40 ms bins; t_s: the start of the first bin after which every bin stays within
-    # 15% of the mean rate of the second half of the run.
+    # Outlet rate in 40 ms bins. t_s: the start of the first bin after which (a) every bin stays
+    # within 15% of the mean rate of the second half of the run (a single 40 ms bin holds ~400
+    # particles, so its Poisson scatter alone is ~5%) and (b) the linear trend of the rate over the
+    # rest of the run changes it by less than TREND (5%). Criterion (a) alone (sessions 2-3) passed
+    # the one-way strip run as steady at 0.48 s while its rate rose another 8% between 0.8 and
+    # 1.2 s (runs extended by restart); with (b) that run settles at 0.76 s.
     bw = 0.04
     bins = np.arange(0.0, t_end + 1e-9, bw)
     rate = np.histogram(t, bins=bins, weights=m)[0] / bw
     half = rate[len(rate) // 2:].mean()
     ts = None
-    for k in range(len(rate)):
-        if half > 0 and np.all(np.abs(rate[k:] - half) <= 0.15 * half):
+    for k in range(len(rate) - 3):
+        tc = 0.5 * (bins[k:-1] + bins[k + 1:])
+        trend = abs(np.polyfit(tc, rate[k:], 1)[0]) * (t_end - bins[k]) / max(rate[k:].mean(), 1e-30)
+        if half > 0 and np.all(np.abs(rate[k:] - half) <= 0.15 * half) and trend <= a.trend:
             ts = bins[k]; break
     rep["t_steady_s"] = float(ts) if ts is not None else None
     t0 = a.t_from if a.t_from is not None else (ts if ts is not None else 0.5 * t_end)

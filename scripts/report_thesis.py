@@ -73,7 +73,7 @@ lines += ["", "The quick variant is an 8 mm periodic strip, 150 mm long, E/100, 
           "and longer quick runs settle it.", ""]
 lines += ["## Tables 3.9 and 3.10, Figures 3.7-3.12 (high-temperature incline)", "",
           "Not reproduced yet: `cases/incline_hightemp/quick_*` costs 6.7e10 particle-steps per temperature",
-          "(`gransol info`), about 1.6 core-hours at the measured speed, and the insertion period of regions 1-3 is",
+          "(`gransol info`), about 2.4 core-hours at the measured 7.65e6 particle-steps/s, and the insertion period of regions 1-3 is",
           "not calibrated yet. See docs/cases/incline_hightemp.md.", "",
           "## Figure 2.12 (hopper, CDT against EPSD2)", "", "Not built yet (needs the Table 2.1 hopper as an STL mesh).", ""]
 open(os.path.join(OUT, "thesis_report.md"), "w").write("\n".join(lines) + "\n")

@@ -237,3 +237,108 @@ TEST_CASE("effects: a user overlay file is read and checked", "[analysis][effect
   { std::ofstream f(p); f << "[effect]\nname = \"x\"\nsett = [\"a.b=1\"]\n"; }
   CHECK_THROWS_WITH(app::read_effect_file(p), Catch::Contains("sett"));
 }
+
+TEST_CASE("gap: design power predicts detection and confusion rates (Monte Carlo)", "[analysis][gap][power]") {
+  // Two switch candidates on 64 points with u = 1: A = 2 on the first 16 points (|s| = 8,
+  // z_expected 4, p_detect = Phi(4 - 3) = 0.841), B = A but 2 larger at point 0 (|d| = 2,
+  // p_confused = Phi(-1) = 0.159). Truth = A + unit noise; 4000 trials; the counted rates must
+  // match within 4 binomial sd (0.023 at p = 0.84).
+  const size_t N = 64;
+  std::vector<GapPoint> pts(N);
+  for (auto& p : pts) { p.sigma = 1.0; p.base = 0.0; p.spread = 0.0; p.observable = "x"; }
+  Candidate A{"A", {1.0}, {std::vector<double>(N, 0.0)}};
+  for (size_t i = 0; i < 16; ++i) A.sig[0][i] = 2.0;
+  Candidate B = A;
+  B.name = "B";
+  B.sig[0][0] += 2.0;
+  const auto u = combined_uncertainty(pts, 3);
+  REQUIRE(u[0] == Approx(1.0));
+  const Thresholds t;
+  const auto P = design_power({A, B}, {}, u, t);
+  REQUIRE(P.size() == 2);
+  CHECK(P[0].sig_norm == Approx(8.0));
+  CHECK(P[0].p_detect == Approx(normal_cdf(1.0)).epsilon(1e-12));
+  CHECK(P[0].confusions[0].name == "B");
+  CHECK(P[0].confusions[0].distance == Approx(2.0));
+  CHECK(P[0].confusions[0].p_confused == Approx(normal_cdf(-1.0)).epsilon(1e-12));
+  std::mt19937_64 g(2026);
+  std::normal_distribution<double> n01(0, 1);
+  const int trials = 4000;
+  int detected = 0, confused = 0;
+  for (int k = 0; k < trials; ++k) {
+    for (size_t i = 0; i < N; ++i) pts[i].obs = A.sig[0][i] + n01(g);
+    const Fit fa = fit_candidate(A, pts, u), fb = fit_candidate(B, pts, u);
+    detected += effect_significant(fa, t);
+    confused += fb.removed > fa.removed;
+  }
+  const double pd = double(detected) / trials, pc = double(confused) / trials;
+  CHECK(std::fabs(pd - P[0].p_detect) < 4 * std::sqrt(P[0].p_detect * (1 - P[0].p_detect) / trials));
+  CHECK(std::fabs(pc - P[0].confusions[0].p_confused) < 4 * std::sqrt(0.159 * 0.841 / trials));
+  // A candidate with a strength is compared at its best strength: 2 x A at level 1 matches A at
+  // strength 0.5 exactly, so it cannot be told from A at all.
+  Candidate C{"C", {1.0, 2.0}, {std::vector<double>(N), std::vector<double>(N)}};
+  for (size_t i = 0; i < N; ++i) { C.sig[0][i] = 2 * A.sig[0][i]; C.sig[1][i] = 4 * A.sig[0][i]; }
+  const Power pa = power_of(A, 1.0, {B, C}, {}, u, t);
+  CHECK(pa.confusions[0].name == "C");
+  CHECK(pa.confusions[0].distance == Approx(0.0).margin(1e-6));
+  CHECK(pa.p_first < 0.5 * pa.p_detect);  // C takes A's place half the time or more
+}
+
+TEST_CASE("gap: design power with noisy signatures (Monte Carlo)", "[analysis][gap][power]") {
+  // The structure of a diagnosis: 3 baseline runs B_s = e0_s and, per candidate, 3 effect runs
+  // X_s = x + eX_s on the same seeds (e ~ N(0, 0.6): each run's own randomness, independent as
+  // in a chaotic flow); the baseline is the mean of B_s, the signature the mean of X_s - B_s; the
+  // truth is a + (its own run's randomness, sd 0.6) + measurement noise (sd 1), and u covers both
+  // plus the baseline mean's noise. The prediction, made from each trial's own runs (as the
+  // diagnosis makes it) and averaged over trials, must match the counted rates within 0.05 (the
+  // formulas are first order). A candidate that changes nothing (its signature is only noise)
+  // must be predicted almost never detected.
+  const size_t N = 64;
+  const int n_seeds = 3, trials = 3000;
+  const double run_sd = 0.6;
+  std::vector<GapPoint> pts(N);
+  for (auto& p : pts) { p.sigma = 1.0; p.spread = run_sd; p.observable = "x"; }
+  std::vector<double> a(N, 0.0), b(N, 0.0);
+  for (size_t i = 0; i < 16; ++i) a[i] = b[i] = 1.8;
+  for (size_t i = 0; i < 4; ++i) b[i] += 1.5;  // |a - b| = 3 / u
+  std::mt19937_64 g(77);
+  std::normal_distribution<double> n01(0, 1);
+  const Thresholds t;
+  double pred_det = 0, pred_conf = 0, pred_noise_det = 0, u0 = 0;
+  int det = 0, conf = 0;
+  for (int k = 0; k < trials; ++k) {
+    std::vector<std::vector<double>> base_runs(n_seeds, std::vector<double>(N));
+    for (auto& v : base_runs) for (double& x : v) x = run_sd * n01(g);
+    auto estimate = [&](const std::string& name, const std::vector<double>& truth) {
+      Candidate c{name, {1.0}, {std::vector<double>(N, 0.0)}, {{}}};
+      for (int s = 0; s < n_seeds; ++s) {
+        std::vector<double> d(N);
+        for (size_t i = 0; i < N; ++i) d[i] = truth[i] + run_sd * n01(g) - base_runs[s][i];
+        for (size_t i = 0; i < N; ++i) c.sig[0][i] += d[i] / n_seeds;
+        c.seed_sig[0].push_back(d);
+      }
+      return c;
+    };
+    const Candidate A = estimate("A", a), B = estimate("B", b), Z = estimate("Z", std::vector<double>(N, 0.0));
+    for (size_t i = 0; i < N; ++i) {
+      pts[i].base = 0;
+      for (int s = 0; s < n_seeds; ++s) pts[i].base += base_runs[s][i] / n_seeds;
+      pts[i].obs = a[i] + run_sd * n01(g) + n01(g);
+    }
+    const auto u = combined_uncertainty(pts, n_seeds);  // sqrt(1 + 0.36 (1 + 1/3))
+    u0 = u[0];
+    const Fit fa = fit_candidate(A, pts, u), fb = fit_candidate(B, pts, u);
+    det += effect_significant(fa, t);
+    conf += fb.removed > fa.removed;
+    const Power pa = power_of(A, 1.0, {B}, base_runs, u, t);
+    pred_det += pa.p_detect;
+    pred_conf += pa.confusions.at(0).p_confused;
+    pred_noise_det += power_of(Z, 1.0, {}, base_runs, u, t).p_detect;
+  }
+  CHECK(u0 == Approx(std::sqrt(1 + 0.36 * 4.0 / 3.0)));
+  INFO("detected " << double(det) / trials << " predicted " << pred_det / trials);
+  INFO("confused " << double(conf) / trials << " predicted " << pred_conf / trials);
+  CHECK(std::fabs(double(det) / trials - pred_det / trials) < 0.05);
+  CHECK(std::fabs(double(conf) / trials - pred_conf / trials) < 0.05);
+  CHECK(pred_noise_det / trials < 0.01);
+}

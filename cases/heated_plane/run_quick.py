@@ -17,7 +17,7 @@ the same case is copied and continued from it (gransol run --restart; a restart 
 to the uninterrupted run, tests kill_restart and "restart from a checkpoint").
 Usage: run_quick.py OUT_DIR [--gransol build/gransol] [--jobs 2] [--continue-from OLD]
 """
-import argparse, csv, json, os, shutil, subprocess, sys
+import argparse, csv, json, os, shutil, subprocess
 from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
@@ -29,10 +29,13 @@ ap.add_argument("--gransol", default=os.path.join(ROOT, "build", "gransol"))
 ap.add_argument("--jobs", type=int, default=2)
 ap.add_argument("--continue-from", dest="cont", default=None)
 ap.add_argument("--no-variants", action="store_true", help="skip the adiabatic-plane and flux-strip runs")
+ap.add_argument("--duration", type=float, default=0.8, help="run length, s (the case files say 0.8; longer runs by restart)")
+ap.add_argument("--only", default=None, help="comma-separated run names: run and compare only these")
+ap.add_argument("--report", default=os.path.join(ROOT, "docs", "report", "heated_quick.json"))
 a = ap.parse_args()
 WALL_T = {"hot_particles": 296.15, "heated_strip": 1073.15, "irradiated": 296.15, "hot_particles_adiabatic": 296.15,
           "heated_strip_flux": 1073.15}  # (flux run: no wall temperature is modelled, its h is not reported)
-DURATION = 0.8  # s, as in the case files
+DURATION = a.duration  # s; the case files say 0.8 s, the 10-minute quick form
 runs = {}
 for case in ("hot_particles", "heated_strip", "irradiated"):
     for c in ("twoway", "oneway", "off"):
@@ -47,9 +50,8 @@ runs["heated_strip_oneway_interval6"] = ("quick_heated_strip_oneway.toml", ["the
 for s in (2, 3):
     runs[f"heated_strip_twoway_seed{s}"] = ("quick_heated_strip_twoway.toml", [f"run.seed={s}"])
     runs[f"heated_strip_off_seed{s}"] = ("quick_heated_strip_off.toml", [f"run.seed={s}"])
-# Attribution: friction only (mu_s, mu_r follow temperature) on three seeds, elasticity only on one
-# (session 3 ran out of machine time for its other two seeds).
-ATTR_SEEDS = {"friction_only": ("", "_seed2", "_seed3"), "elastic_only": ("",)}
+# Attribution: friction only (mu_s, mu_r follow temperature) and elasticity only (E, nu), three seeds each.
+ATTR_SEEDS = {"friction_only": ("", "_seed2", "_seed3"), "elastic_only": ("", "_seed2", "_seed3")}
 for g, seeds in ATTR_SEEDS.items():
     for s in seeds:
         runs[f"heated_strip_twoway_{g}{s}"] = ("quick_heated_strip_twoway.toml", [f'thermal.follow="{g}"'] + ([f"run.seed={s[-1]}"] if s else []))
@@ -57,6 +59,9 @@ for g, seeds in ATTR_SEEDS.items():
 if not a.no_variants:
     runs["hot_particles_adiabatic_twoway"] = ("quick_hot_particles_twoway.toml", ['wall.0.thermal_bc="adiabatic"'])
     runs["heated_strip_flux_twoway"] = ("quick_heated_strip_twoway.toml", ['wall.0.thermal_bc="flux"', "wall.0.heat_flux_W_m2=3e5"])
+if a.only:
+    keep = a.only.split(",")
+    runs = {n: v for n, v in runs.items() if n in keep}
 
 
 def run(name):
@@ -76,13 +81,15 @@ def run(name):
         cmd += ["--overwrite"]
     for s in sets:
         cmd += ["--set", s]
+    if abs(DURATION - 0.8) > 1e-9:
+        cmd += ["--set", f"run.duration_s={DURATION}"]
     subprocess.run(cmd, check=True)
     return name, json.load(open(os.path.join(d, "summary.json")))["timing_s"]["total"]
 
 
 os.makedirs(a.out, exist_ok=True)
 with ThreadPoolExecutor(a.jobs) as ex:
-    order = ["heated_strip_twoway_E1e-3"] + [n for n in runs if n != "heated_strip_twoway_E1e-3"]
+    order = [n for n in runs if n == "heated_strip_twoway_E1e-3"] + [n for n in runs if n != "heated_strip_twoway_E1e-3"]
     for name, sec in ex.map(run, order):
         print(f"{name}: {sec:.0f} s", flush=True)
 rep = {}
@@ -111,7 +118,7 @@ def events(name):
     return [(r["t_s"], r["id"], r["x_m"], r["y_m"], r["z_m"], r["vx_m_s"], r["vy_m_s"], r["vz_m_s"]) for r in rows]
 
 
-def window(name, t0=0.6, t1=0.8):
+def window(name, t0=DURATION - 0.2, t1=DURATION):
     """Outlet mixing-cup temperature (K) and mass rate (kg/s) over a window common to every run. The
     outlet temperature of the heated cases still rises at 0.8 s (~75 K/s in the strip case) after the
     mass flow has settled (t_s 0.36-0.68 s), so temperatures are compared over the same window."""
@@ -122,62 +129,107 @@ def window(name, t0=0.6, t1=0.8):
     return float((m[s] * T[s]).sum() / m[s].sum()), float(m[s].sum() / (t1 - t0))
 
 
+WT, WM = f"outlet_T_window_{DURATION - 0.2:.1f}_{DURATION:.1f}_K", f"mass_rate_window_{DURATION - 0.2:.1f}_{DURATION:.1f}_kg_s"
 for n in rep:
-    rep[n]["outlet_T_window_0.6_0.8_K"], rep[n]["mass_rate_window_0.6_0.8_kg_s"] = window(n)
+    rep[n][WT], rep[n][WM] = window(n)
 checks = {}
+
+
+def check(fn):
+    """Runs one group of comparisons; a group whose runs are not in this study (--only) is skipped."""
+    try:
+        fn()
+    except KeyError as e:
+        print(f"skipped {fn.__name__}: run {e} not in this study")
+    except TypeError as e:  # a quantity the report could not form (e.g. no steady window)
+        print(f"skipped {fn.__name__}: {e}")
+
+
 for case in ("hot_particles", "heated_strip", "irradiated"):
-    checks[f"{case}_oneway_flow_equals_off_bitwise"] = events(f"{case}_oneway") == events(f"{case}_off")
-    for c in ("twoway", "oneway"):
-        m, m0 = rep[f"{case}_{c}"]["steady_mass_flow_kg_s"], rep[f"{case}_off"]["steady_mass_flow_kg_s"]
-        checks[f"{case}_{c}_mass_flow_change_vs_off_pct"] = 100 * (m - m0) / m0 if m and m0 else None
-flows = [rep[n]["steady_mass_flow_kg_s"] for n in ("heated_strip_twoway", "heated_strip_twoway_seed2", "heated_strip_twoway_seed3")]
-Ts = [rep[n]["outlet_mixing_cup_T_steady_K"] for n in ("heated_strip_twoway", "heated_strip_twoway_seed2", "heated_strip_twoway_seed3")]
-checks["heated_strip_twoway_seed_sd_mass_flow_kg_s"] = float(np.std(flows, ddof=1))
-checks["heated_strip_twoway_seed_sd_outlet_T_K"] = float(np.std(Ts, ddof=1))
-dT = rep["heated_strip_twoway_interval6"]["outlet_mixing_cup_T_steady_K"] - rep["heated_strip_twoway"]["outlet_mixing_cup_T_steady_K"]
-dm = rep["heated_strip_twoway_interval6"]["steady_mass_flow_kg_s"] - rep["heated_strip_twoway"]["steady_mass_flow_kg_s"]
-checks["refine4x_outlet_T_change_K"] = dT
-for k in ("steady_mass_flow_kg_s", "outlet_mixing_cup_T_steady_K", "outlet_T_window_0.6_0.8_K", "h_mean_strip_W_m2K", "t_steady_s"):
-    q, r = rep["heated_strip_twoway"][k], rep["heated_strip_twoway_E1e-3"][k]
-    checks[f"E1e-4_vs_E1e-3_{k}"] = [q, r]
-checks["refine4x_mass_flow_change_kg_s"] = dm
-checks["refine4x_outlet_T_change_common_window_K"] = (rep["heated_strip_twoway_interval6"]["outlet_T_window_0.6_0.8_K"] -
-                                                     rep["heated_strip_twoway"]["outlet_T_window_0.6_0.8_K"])
-checks["refine4x_outlet_T_common_window_below_1K"] = abs(checks["refine4x_outlet_T_change_common_window_K"]) < 1.0
-checks["heated_strip_twoway_seed_sd_outlet_T_common_window_K"] = float(np.std(
-    [rep[f"heated_strip_twoway{s}"]["outlet_T_window_0.6_0.8_K"] for s in ("", "_seed2", "_seed3")], ddof=1))
-checks["refine4x_oneway_outlet_T_change_K"] = (rep["heated_strip_oneway_interval6"]["outlet_mixing_cup_T_steady_K"] -
-                                              rep["heated_strip_oneway"]["outlet_mixing_cup_T_steady_K"])
-checks["refine4x_oneway_flow_bitwise_same"] = events("heated_strip_oneway_interval6") == events("heated_strip_oneway")
-checks["refine4x_outlet_T_below_1K"] = abs(dT) < 1.0
-checks["refine4x_mass_flow_below_seed_sd"] = abs(dm) < checks["heated_strip_twoway_seed_sd_mass_flow_kg_s"]
-# Flow response with its seed spread: three seeds each of two-way and off (common random numbers:
-# seed s of every variant inserts the same particles at the same times).
+    def g_oneway_vs_off():
+        checks[f"{case}_oneway_flow_equals_off_bitwise"] = events(f"{case}_oneway") == events(f"{case}_off")
+
+    def g_vs_off():
+        for c in [c for c in ("twoway", "oneway") if f"{case}_{c}" in rep]:
+            m, m0 = rep[f"{case}_{c}"]["steady_mass_flow_kg_s"], rep[f"{case}_off"]["steady_mass_flow_kg_s"]
+            checks[f"{case}_{c}_mass_flow_change_vs_off_pct"] = 100 * (m - m0) / m0 if m and m0 else None
+
+    check(g_oneway_vs_off)
+    check(g_vs_off)
+
+
+def g_E1e3():
+    for k in ("steady_mass_flow_kg_s", "outlet_mixing_cup_T_steady_K", WT, "h_mean_strip_W_m2K", "t_steady_s"):
+        q, r = rep["heated_strip_twoway"][k], rep["heated_strip_twoway_E1e-3"][k]
+        checks[f"E1e-4_vs_E1e-3_{k}"] = [q, r]
+
+
+check(g_E1e3)
+
+
+def g_refine():
+    flows = [rep[n]["steady_mass_flow_kg_s"] for n in ("heated_strip_twoway", "heated_strip_twoway_seed2", "heated_strip_twoway_seed3")]
+    Ts = [rep[n]["outlet_mixing_cup_T_steady_K"] for n in ("heated_strip_twoway", "heated_strip_twoway_seed2", "heated_strip_twoway_seed3")]
+    checks["heated_strip_twoway_seed_sd_mass_flow_kg_s"] = float(np.std(flows, ddof=1))
+    checks["heated_strip_twoway_seed_sd_outlet_T_K"] = float(np.std(Ts, ddof=1))
+    dT = rep["heated_strip_twoway_interval6"]["outlet_mixing_cup_T_steady_K"] - rep["heated_strip_twoway"]["outlet_mixing_cup_T_steady_K"]
+    dm = rep["heated_strip_twoway_interval6"]["steady_mass_flow_kg_s"] - rep["heated_strip_twoway"]["steady_mass_flow_kg_s"]
+    checks["refine4x_outlet_T_change_K"] = dT
+    checks["refine4x_mass_flow_change_kg_s"] = dm
+    checks["refine4x_outlet_T_change_common_window_K"] = (rep["heated_strip_twoway_interval6"][WT] -
+                                                         rep["heated_strip_twoway"][WT])
+    checks["refine4x_outlet_T_common_window_below_1K"] = abs(checks["refine4x_outlet_T_change_common_window_K"]) < 1.0
+    checks["heated_strip_twoway_seed_sd_outlet_T_common_window_K"] = float(np.std(
+        [rep[f"heated_strip_twoway{s}"][WT] for s in ("", "_seed2", "_seed3")], ddof=1))
+    checks["refine4x_oneway_outlet_T_change_K"] = (rep["heated_strip_oneway_interval6"]["outlet_mixing_cup_T_steady_K"] -
+                                                  rep["heated_strip_oneway"]["outlet_mixing_cup_T_steady_K"])
+    checks["refine4x_oneway_flow_bitwise_same"] = events("heated_strip_oneway_interval6") == events("heated_strip_oneway")
+    checks["refine4x_outlet_T_below_1K"] = abs(dT) < 1.0
+    checks["refine4x_mass_flow_below_seed_sd"] = abs(dm) < checks["heated_strip_twoway_seed_sd_mass_flow_kg_s"]
+
+
+check(g_refine)
 SEEDS = ("", "_seed2", "_seed3")
 flow = lambda n: rep[n]["steady_mass_flow_kg_s"]
-f2 = np.array([flow(f"heated_strip_twoway{s}") for s in SEEDS])
-f0 = np.array([flow(f"heated_strip_off{s}") for s in SEEDS])
-checks["heated_strip_off_seed_sd_mass_flow_kg_s"] = float(np.std(f0, ddof=1))
-d20 = f2 - f0
-checks["heated_strip_twoway_minus_off_per_seed_kg_s"] = d20.tolist()
-checks["heated_strip_twoway_minus_off_mean_kg_s"] = float(d20.mean())
-checks["heated_strip_twoway_minus_off_sem_kg_s"] = float(np.std(d20, ddof=1) / np.sqrt(len(d20)))
-checks["heated_strip_twoway_vs_off_pct"] = float(100 * d20.mean() / f0.mean())
-# Attribution: the share of the two-way change each property group carries, paired by seed.
-for g, seeds in ATTR_SEEDS.items():
-    fg = np.array([flow(f"heated_strip_twoway_{g}{s}") for s in seeds])
-    dg = fg - f0[:len(seeds)]
-    d20s = d20[:len(seeds)]
-    share = dg.mean() / d20s.mean() if d20s.mean() != 0 else None
-    checks[f"attribution_{g}_share_of_twoway_change"] = float(share) if share is not None else None
-    # delta-method sd of a ratio of two means of paired differences (needs more than one seed)
-    if share is not None and len(dg) > 1:
-        n = len(dg)
-        c = np.cov(dg, d20s, ddof=1) / n
-        var = (c[0, 0] - 2 * share * c[0, 1] + share ** 2 * c[1, 1]) / d20s.mean() ** 2
-        checks[f"attribution_{g}_share_sd"] = float(np.sqrt(max(var, 0.0)))
-    checks[f"attribution_{g}_change_per_seed_kg_s"] = dg.tolist()
+f0 = d20 = None
+
+
+def g_flow():
+    global f0, d20
+    # Flow response with its seed spread: three seeds each of two-way and off (common random numbers:
+    # seed s of every variant inserts the same particles at the same times).
+    f2 = np.array([flow(f"heated_strip_twoway{s}") for s in SEEDS])
+    f0 = np.array([flow(f"heated_strip_off{s}") for s in SEEDS])
+    checks["heated_strip_off_seed_sd_mass_flow_kg_s"] = float(np.std(f0, ddof=1))
+    d20 = f2 - f0
+    checks["heated_strip_twoway_minus_off_per_seed_kg_s"] = d20.tolist()
+    checks["heated_strip_twoway_minus_off_mean_kg_s"] = float(d20.mean())
+    checks["heated_strip_twoway_minus_off_sem_kg_s"] = float(np.std(d20, ddof=1) / np.sqrt(len(d20)))
+    checks["heated_strip_twoway_vs_off_pct"] = float(100 * d20.mean() / f0.mean())
+
+
+check(g_flow)
+
+
+def g_attr():
+    # Attribution: the share of the two-way change each property group carries, paired by seed.
+    for g, seeds in ATTR_SEEDS.items():
+        fg = np.array([flow(f"heated_strip_twoway_{g}{s}") for s in seeds])
+        dg = fg - f0[:len(seeds)]
+        d20s = d20[:len(seeds)]
+        share = dg.mean() / d20s.mean() if d20s.mean() != 0 else None
+        checks[f"attribution_{g}_share_of_twoway_change"] = float(share) if share is not None else None
+        # delta-method sd of a ratio of two means of paired differences (needs more than one seed)
+        if share is not None and len(dg) > 1:
+            n = len(dg)
+            c = np.cov(dg, d20s, ddof=1) / n
+            var = (c[0, 0] - 2 * share * c[0, 1] + share ** 2 * c[1, 1]) / d20s.mean() ** 2
+            checks[f"attribution_{g}_share_sd"] = float(np.sqrt(max(var, 0.0)))
+        checks[f"attribution_{g}_change_per_seed_kg_s"] = dg.tolist()
+
+
+check(g_attr)
 for n in rep:
     checks.setdefault("t_steady_s", {})[n] = rep[n]["t_steady_s"]
-json.dump({"runs": rep, "checks": checks}, open(os.path.join(ROOT, "docs", "report", "heated_quick.json"), "w"), indent=1)
+json.dump({"runs": rep, "checks": checks}, open(a.report, "w"), indent=1)
 print(json.dumps(checks, indent=1))
