@@ -131,6 +131,45 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
       if (inside) solid += 4.0 / 3.0 * M_PI * r * r * r;
     }
   }
+  // Walls near the box are obstacles too: a sphere placed across a wall would start with an
+  // overlap whose elastic energy nobody booked (found in session 4: with the Table 3.8 mix, whose
+  // largest particles (r up to 0.3 mm) exceed the 0.25 mm margin between the diagnosis inlet
+  // and its side walls, every run stopped on the energy-growth alarm right after a top-up).
+  std::vector<const WallElement*> near_walls;
+  if (sys)
+    for (const auto& w : sys->walls) {
+      if (w.infinite) { near_walls.push_back(&w); continue; }
+      bool near = true;
+      for (int d = 0; d < 3 && near; ++d) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (const auto& v : w.vertices) { lo = std::min(lo, v[d]); hi = std::max(hi, v[d]); }
+        near = hi >= reg.lo[d] - dmax && lo <= reg.hi[d] + dmax;
+      }
+      if (near) near_walls.push_back(&w);
+    }
+  // Overlap of a sphere (c, r) with the walls: the push that clears it, returns the largest
+  // overlap / r. An infinite plane also pushes a centre that lies behind it back to the front.
+  auto wall_overlap = [&](const Vec3& c, double r, Vec3* push) {
+    double worst_w = 0;
+    for (const WallElement* w : near_walls) {
+      Vec3 dir;
+      double ov;
+      if (w->infinite) {
+        const double h = dot(c - w->origin, w->normal);
+        if (h >= r) continue;
+        dir = w->normal;
+        ov = r - h;
+      } else {
+        ClosestPoint cp;
+        if (!closest_point(*w, c, cp) || cp.dist >= r || cp.dist <= 0) continue;
+        dir = (c - cp.point) * (1.0 / cp.dist);
+        ov = r - cp.dist;
+      }
+      if (push) *push += dir * ov;
+      worst_w = std::max(worst_w, ov / r);
+    }
+    return worst_w;
+  };
   const double target = reg.phi * V;
   std::vector<double> rad;
   while (solid < target) {
@@ -183,7 +222,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
         const double d = norm(min_image(c - x[j])), s2 = r + rad[j];
         if (d < s2) ov += s2 - d;
       });
-      return ov;
+      return ov + r * wall_overlap(c, r, nullptr);
     };
     for (size_t i = 0; i < n; ++i) {
       Vec3 best;
@@ -230,6 +269,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
         worst = std::max(worst, ov / std::min(rad[i], fr[j]));
         dsum += dv * (ov / r);
       });
+      worst = std::max(worst, wall_overlap(x[i], rad[i], &dsum));  // walls push the whole overlap
       disp[i] = dsum;
     }
     if (worst < tol) break;
@@ -256,6 +296,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
         const double d = norm(min_image(x[i] - fx[j]));
         if (d < rad[i] + fr[j]) ovmax[i] = std::max(ovmax[i], (rad[i] + fr[j] - d) / std::min(rad[i], fr[j]));
       });
+      ovmax[i] = std::max(ovmax[i], wall_overlap(x[i], rad[i], nullptr));
     }
     std::vector<Vec3> kx;
     std::vector<double> kr;

@@ -545,7 +545,7 @@ void DemSystem::compute_forces() {
       contact_force_batch<RM, kLanes>(bt, dt, limit);
       for (int l = 0; l < nv; ++l) {
         const uint32_t k = touching[s0 + l];
-        po[k] = PairOut{{bt.Fx[l], bt.Fy[l], bt.Fz[l]}, {bt.Tix[l], bt.Tiy[l], bt.Tiz[l]}, {bt.Tjx[l], bt.Tjy[l], bt.Tjz[l]}};
+        po[k] = PairOut{{bt.Fx[l], bt.Fy[l], bt.Fz[l]}, {{bt.Tix[l], bt.Tiy[l], bt.Tiz[l]}, {bt.Tjx[l], bt.Tjy[l], bt.Tjz[l]}}};
         od[k] = bt.delta[l];
         ofn[k] = bt.Fn[l];
         shear[k] = {bt.sx[l], bt.sy[l], bt.sz[l]};
@@ -578,10 +578,12 @@ void DemSystem::compute_forces() {
     if (drag_mu > 0) f += drag_force_schiller_naumann(v[i], 2.0 * R[i], drag_mu, drag_rho);
     Vec3 tq{0, 0, 0};
     for (uint32_t q = off[i]; q < off[i + 1]; ++q) {
-      const uint32_t e = pp[q], k = e >> 1;
+      // Branch-free: the partner side (bit 0 of the entry) picks the sign of F and which torque;
+      // f + (-1 * F) is bitwise f - F, so the sums are those of the branching form.
+      const uint32_t e = pp[q], k = e >> 1, side = e & 1u;
       const PairOut& o = po[k];
-      if (e & 1u) { f -= o.F; tq += o.Tb; }
-      else { f += o.F; tq += o.Ta; }
+      f += o.F * (1.0 - 2.0 * double(side));
+      tq += o.T[side];
     }
     const uint32_t c0 = woff[i], c1 = woff[i + 1];
     if (c1 > c0) {

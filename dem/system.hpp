@@ -194,7 +194,7 @@ private:
   std::vector<Vec3> pair_shear_, pair_roll_;
   // Per-pair results of this step, one record per pair: the gather reads a partner's record with
   // one or two cache-line loads instead of three scattered ones.
-  struct PairOut { Vec3 F, Ta, Tb; };
+  struct PairOut { Vec3 F; Vec3 T[2]; };  // force on a; torques on a (T[0]) and b (T[1])
   std::vector<PairOut> pair_out_;
   std::vector<double> pair_delta_, pair_fn_;
   std::vector<ContactConstants> pair_const_;

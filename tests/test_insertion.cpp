@@ -99,3 +99,41 @@ TEST_CASE("top-up insertion adds particles only where the region is below phi", 
   const size_t n2 = insert_region(sys, reg, sampler, rng);  // already full
   CHECK(n2 <= 1);
 }
+
+TEST_CASE("insertion keeps spheres out of the walls next to the region", "[insertion]") {
+  // A region whose faces lie 0.1 mm from a floor (z = 0) and a side wall (y = 0), filled from a
+  // mix whose largest spheres have r = 305 um: a centre placed by the region alone could sit
+  // 0.1 mm from a wall, i.e. 67% of a radius inside it, and the elastic energy of that overlap
+  // would appear from nowhere at the first step (the energy-growth alarm of the session-4
+  // polydisperse runs). Every sphere must clear both walls to the packing tolerance, once and
+  // on a top-up into the same region.
+  Mat m;
+  DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
+  add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
+  add_wall(sys, m, make_plane({0, 0, 0}, {0, 1, 0}, 1, 1));
+  InsertionRegion reg;
+  reg.name = "near walls";
+  reg.phi = 0.45;
+  reg.lo = {0.0, 0.0001, 0.0001};
+  reg.hi = {0.004, 0.004, 0.003};
+  reg.compl_n = normal_compliance(m.E, m.nu);
+  reg.compl_t = shear_compliance(m.E, m.nu);
+  SizeDistribution big;
+  big.kind = SizeDistribution::Kind::Discrete;
+  big.diameters = {381e-6, 610e-6};
+  big.mass_fractions = {0.5, 0.5};
+  SizeSampler sampler(big);
+  std::mt19937_64 rng(11);
+  const size_t n1 = insert_region(sys, reg, sampler, rng);
+  REQUIRE(n1 > 50);
+  reg.period = 0.01;  // a top-up: keeps what fits
+  insert_region(sys, reg, sampler, rng);
+  double worst = 0;
+  for (size_t i = 0; i < sys.p.n_local; ++i) {
+    const double r = sys.p.radius[i];
+    worst = std::max(worst, (r - sys.p.pos[i].z) / r);
+    worst = std::max(worst, (r - sys.p.pos[i].y) / r);
+  }
+  INFO("particles " << sys.p.n_local << ", worst wall overlap / r " << worst);
+  CHECK(worst < 2e-3);
+}

@@ -5,13 +5,13 @@ Per case (hot_particles, heated_strip, irradiated), the two-way, one-way and off
 runs side by side:
   1. mass-out curves m(t) for the modelled 5 mm strip, as Figure 3.7 draws them, with t_s marked
      (heated_report.json: the first 40 ms bin after which the rate stays within 15% of the
-     second-half mean);
+     second-half mean and its linear trend over the rest of the run below 5%);
   2. the flow along the plane over the steady window (snapshots after t_s): bed-averaged velocity
      u(x), free-surface velocity and bed height (the quick strip is 5 mm wide, about one 3.7 mm cell of
      the thesis grid, so the maps of Figures 3.8-3.12 reduce to profiles along x);
   3. temperature: bulk T(x) along the plane and T through the depth (one-diameter layers);
      for the heated strip also q''(x) and h(x).
-Usage: figures.py OUT_DIR [--docs docs/figures]
+Usage: figures.py OUT_DIR [--docs docs/figures] [--suffix _1p2s]  (cases without runs in OUT_DIR are skipped)
 """
 import argparse, csv, glob, json, os
 import numpy as np
@@ -25,6 +25,7 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 ap = argparse.ArgumentParser()
 ap.add_argument("out")
 ap.add_argument("--docs", default=os.path.join(ROOT, "docs", "figures"))
+ap.add_argument("--suffix", default="", help="appended to the figure names (e.g. _1p2s for the 1.2 s study)")
 a = ap.parse_args()
 BIN = 0.0037  # m, the thesis's map cell (section 3.4)
 COUPLINGS = (("twoway", "two-way", "C3"), ("oneway", "one-way", "C0"), ("off", "off (fixed T)", "k"))
@@ -67,6 +68,8 @@ def profiles(S):
 
 os.makedirs(a.docs, exist_ok=True)
 for case in ("hot_particles", "heated_strip", "irradiated"):
+    if not os.path.exists(os.path.join(a.out, f"{case}_twoway", "mass_out.csv")):
+        continue
     fig, ax = plt.subplots(2, 3, figsize=(14, 7))
     for key, label, col in COUPLINGS:
         run = f"{case}_{key}"
@@ -100,8 +103,8 @@ for case in ("hot_particles", "heated_strip", "irradiated"):
     for x_ in ax.flat:
         if x_.lines:
             x_.legend(fontsize=7)
-    fig.suptitle(f"heated plane, quick: {case.replace('_', ' ')}")
+    fig.suptitle(f"heated plane, quick: {case.replace('_', ' ')}" + (f" ({a.suffix.strip('_').replace('p', '.')})" if a.suffix else ""))
     fig.tight_layout()
-    fig.savefig(os.path.join(a.docs, f"heated_{case}_quick.png"), dpi=110)
+    fig.savefig(os.path.join(a.docs, f"heated_{case}_quick{a.suffix}.png"), dpi=110)
     plt.close(fig)
-    print("wrote", os.path.join(a.docs, f"heated_{case}_quick.png"))
+    print("wrote", os.path.join(a.docs, f"heated_{case}_quick{a.suffix}.png"))

@@ -139,8 +139,8 @@ def check(fn):
     """Runs one group of comparisons; a group whose runs are not in this study (--only) is skipped."""
     try:
         fn()
-    except KeyError as e:
-        print(f"skipped {fn.__name__}: run {e} not in this study")
+    except (KeyError, FileNotFoundError) as e:
+        print(f"skipped {fn.__name__}: a run is not in this study ({e})")
     except TypeError as e:  # a quantity the report could not form (e.g. no steady window)
         print(f"skipped {fn.__name__}: {e}")
 
