@@ -860,11 +860,14 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
   for (size_t k = 0; k < trials.size(); ++k) {
     const Trial& t = trials[k];
     const auto& truth = vc.at(truth_label(t, t.seed));
+    // Each trial's measurement noise from its own stream (draw seed, truth seed), so that leaving
+    // an effect out of the selfcheck, or adding one, does not change any other trial's noise.
+    std::mt19937_64 nrng(uint64_t(s.sc_seed) * 1000003ULL + uint64_t(t.seed));
     std::vector<Observation> obs;
     for (size_t i = 0; i < design.size(); ++i) {
       if (std::isnan(truth[i])) continue;
       Observation o = design[i];
-      o.value = truth[i] + o.sigma * N01(rng);  // added measurement noise
+      o.value = truth[i] + o.sigma * N01(nrng);  // added measurement noise
       obs.push_back(o);
     }
     const std::string tdir = out + "/trials/" + std::to_string(k);
