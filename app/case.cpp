@@ -375,6 +375,26 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     t.num["gas_velocity_m_s"] = s.num("gas_velocity_m_s", 0, 0, 1e3);
     t.num["real_E_scale"] = s.num("real_E_scale", 1.0, 0, 1e6, true);
     t.num["incident_flux_W_m2"] = s.num("incident_flux_W_m2", 0, 0, 1e8);
+    // The direction away from the bed, for the free-surface test (convection, radiation to the
+    // surroundings, incident flux). Default: the coordinate axis most opposed to gravity, +z for
+    // the plane frame of `incline_deg`, +y for the Chapter 3 geometry whose plane normal is y.
+    {
+      Vec3 up{0, 0, 1};
+      if (s.has("up")) {
+        up = v3(s.vec("up", 3));
+        const double n = norm(up);
+        if (!(n > 0)) throw CaseError(s.where("up") + ": the up direction must be a non-zero vector");
+        up = up * (1.0 / n);
+      } else {
+        const Vec3 g = c.dem.gravity;
+        int k = 2;
+        for (int d = 0; d < 3; ++d)
+          if (std::fabs(g[d]) > std::fabs(g[k])) k = d;
+        up = Vec3{0, 0, 0};
+        up[k] = g[k] > 0 ? -1.0 : 1.0;
+      }
+      t.num["up_x"] = up.x; t.num["up_y"] = up.y; t.num["up_z"] = up.z;
+    }
     t.num["flux_x0_m"] = s.num("flux_x0_m", -1e3, -1e3, 1e3);
     t.num["flux_x1_m"] = s.num("flux_x1_m", 1e3, -1e3, 1e3);
     t.num["gas_gap_cutoff_ratio"] = s.num("gas_gap_cutoff_ratio", 0.4, 0, 10);

@@ -35,6 +35,7 @@ ThermalOptions options_from_case(const app::Case& c) {
   o.real_E_scale = t.num.at("real_E_scale");
   o.incident_flux = t.num.at("incident_flux_W_m2");
   o.flux_x0 = t.num.at("flux_x0_m");
+  o.up = {t.num.at("up_x"), t.num.at("up_y"), t.num.at("up_z")};
   o.flux_x1 = t.num.at("flux_x1_m");
   o.zeta = t.num.at("gas_gap_cutoff_ratio");
   o.heater_T = t.num.at("heater_T_K");

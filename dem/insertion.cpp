@@ -281,9 +281,12 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
   }
   res.iterations = it;
   res.max_overlap_ratio = worst;
-  if (worst >= tol && reg.period > 0) {
+  if (worst >= tol && (reg.period > 0 || it >= max_iter)) {
     // A top-up into a region the flow already crowds: keep the particles that fit, drop the rest
-    // (LIGGGHTS likewise inserts fewer than asked and warns). The achieved phi is reported.
+    // (LIGGGHTS likewise inserts fewer than asked and warns). The achieved phi is reported. A
+    // one-off fill may do the same when only a few spheres stay jammed (between a wall and the
+    // particles already there: the Chapter 3 region 5 under Plane A, once walls count), as long
+    // as what is dropped is under 1% of the solid asked for; otherwise it is refused below.
     std::vector<double> ovmax(n, 0.0);
     grid.build(reg.lo - pad, reg.hi + pad, dmax, wrap, x);
     for (size_t i = 0; i < n; ++i) {
@@ -305,6 +308,13 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
     for (size_t i = 0; i < n; ++i) {
       if (ovmax[i] < tol) { kx.push_back(x[i]); kr.push_back(rad[i]); }
       else dropped += 4.0 / 3.0 * M_PI * rad[i] * rad[i] * rad[i];
+    }
+    if (reg.period <= 0 && dropped > 0.01 * target) {
+      std::ostringstream os;
+      os << "insertion region '" << reg.name << "' cannot reach phi = " << reg.phi << ": overlaps stay at "
+         << 100 * worst << "% of a radius after " << it << " relaxation sweeps and dropping the jammed spheres would lose "
+         << 100 * dropped / target << "% of the solid (box too thin for the particle size, or phi too close to random close packing)";
+      throw std::runtime_error(os.str());
     }
     res.phi_achieved -= dropped / V;
     res.iterations = it;

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Writes the heated-plane coupled cases (the thesis's future work, section 4.2) in quick form.
 
+Full form (full_*.toml): the Chapter 3 geometry of cases/incline_hightemp, written below.
 Quick geometry (every reduction listed; docs/cases/heated_plane.md): a 5 mm periodic strip across
 the width of the Chapter 3 plane (no side wall), a 50 mm long alumina plane at 27.3 degrees (plane
 frame: x down the slope, z normal), a resin back wall at x = 0, particles of the Table 3.8 region-1
@@ -88,6 +89,54 @@ def write(name, coupling):
         f.write("\n".join(L) + "\n")
 
 
+# Full form: the Chapter 3 geometry and fidelity of cases/incline_hightemp/full_*C.toml (real E,
+# dt 2e-8 s, 20 s, the six Table 3.7 inlet regions, Plane A symmetry, Plane B side wall; plane
+# normal +y there, x down the slope), the particles at the case's inlet temperature, and the same
+# [thermal] section; the heated window is x = 140-240 mm of the plane (which runs x = 40-316 mm),
+# the coupling interval the quick form's 48 us (2400 steps of 2e-8 s). `gransol info` prints the cost.
+FULL = {  # name: (source case, floor lines, thermal extra lines)
+    "hot_particles": ("full_800C.toml", ['thermal_bc = "temperature"', "temperature_K = 296.15"], []),
+    "heated_strip": ("full_23C.toml", ['thermal_bc = "strip"', "temperature_K = 296.15", "strip_x0_m = 0.140", "strip_x1_m = 0.240",
+                                       "strip_T_K = 1073.15"], []),
+    "irradiated": ("full_23C.toml", ['thermal_bc = "adiabatic"', "temperature_K = 296.15"],
+                   ["incident_flux_W_m2 = 600e3          # 600 kW/m2 on the free surface", "flux_x0_m = 0.140", "flux_x1_m = 0.240"]),
+}
+
+
+def write_full(name, coupling):
+    src, floor, extra = FULL[name]
+    Tp = CASES[name][0]
+    text = open(os.path.join(HERE, "..", "incline_hightemp", src)).read().split("\n")
+    out = [f"# Heated plane, full: {name}, coupling {coupling}. Written by cases/heated_plane/make_cases.py from",
+           f"# cases/incline_hightemp/{src} (its geometry, stiffness, time step and duration; see docs/cases/heated_plane.md)."]
+    in_plane = False
+    for line in text:
+        if line.startswith("#"):
+            continue
+        if line.startswith("name = \"incline_hightemp_full_"):
+            line = f'name = "heated_plane_full_{name}_{coupling}"'
+        if line.startswith("temperature_K = ") and not in_plane:
+            line = f"temperature_K = {Tp}            # properties of the inlet temperature (Tables 3.4-3.5)"
+        out.append(line)
+        if line.startswith('name = "plane"'):
+            in_plane = True
+        elif in_plane and line.strip() == "":
+            out[-1:] = floor + [""]
+            in_plane = False
+        if line.startswith("distribution = "):
+            out.append(f"temperature_K = {Tp}")
+    if coupling != "off":
+        out += [
+            "[thermal]",
+            f'coupling = "{coupling}"',
+            "coupling_interval_steps = 2400   # 48 us, as the quick form",
+            "ambient_T_K = 296.15",
+        ] + extra
+    with open(os.path.join(HERE, f"full_{name}_{coupling.replace('_', '')}.toml"), "w") as f:
+        f.write("\n".join(out) + "\n")
+
+
 for n in CASES:
     for c in ("two_way", "one_way", "off"):
         write(n, c)
+        write_full(n, c)
