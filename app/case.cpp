@@ -379,7 +379,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     // surroundings, incident flux). Default: the coordinate axis most opposed to gravity, +z for
     // the plane frame of `incline_deg`, +y for the Chapter 3 geometry whose plane normal is y.
     {
-      Vec3 up{0, 0, 1};
+      Vec3 up;
       if (s.has("up")) {
         up = v3(s.vec("up", 3));
         const double n = norm(up);
@@ -390,7 +390,6 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
         int k = 2;
         for (int d = 0; d < 3; ++d)
           if (std::fabs(g[d]) > std::fabs(g[k])) k = d;
-        up = Vec3{0, 0, 0};
         up[k] = g[k] > 0 ? -1.0 : 1.0;
       }
       t.num["up_x"] = up.x; t.num["up_y"] = up.y; t.num["up_z"] = up.z;

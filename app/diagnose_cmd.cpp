@@ -394,9 +394,9 @@ struct Diagnosis {
   std::vector<analysis::Confusion> alike;  // candidates this design cannot tell from the top effect
 };
 
-// A candidate ranked above the true one at least this often (Phi(-1): two exact signatures 2 u
-// apart; analysis/gap.hpp) is one the design cannot tell from it.
-constexpr double kIndistinguishable = 0.1587;
+// A candidate ranked above the true one at least this often (Phi(-1) = 0.159: two exact
+// signatures 2 u apart; analysis/gap.hpp) is one the design cannot tell from it.
+const double kIndistinguishable = analysis::normal_cdf(-1.0);
 
 Diagnosis diagnose(const Spec& s, const std::vector<Observation>& obs, ValueCache& vc, const std::vector<EffectRuns>& lib) {
   Diagnosis D;
@@ -672,9 +672,9 @@ std::string diagnosis_md(const Diagnosis& D, const Spec& s) {
     o << "\n\nBest pair (additive signatures assumed): " << D.pair.name << " (" << D.pair.strength << ") + " << D.pair.name_b << " ("
       << D.pair.strength_b << "): gap after " << std::sqrt(D.pair.chi2_after / N) << ".";
   o << "\n\n## What this design can see\n\nEach candidate's signature as if it were the whole truth (analysis/gap.hpp): "
-       "|sig/u| and the part of it that is seed noise (|eta/u|), the expected z of its fit ((|sig|^2 - 2|eta|^2) / (2|sig|)), the chance it is detected (removed >= "
+       "|sig/u| and the part of it that is seed noise (sqrt V(sig)), the expected z of its fit ((|sig|^2 - V(sig) + V(base) - V(X)) / (2|sig|)), the chance it is detected (removed >= "
     << std::setprecision(0) << s.thr.min_removed << ", z >= " << s.thr.z_effect
-    << "), the candidate closest to it and the chance that one is ranked above it, and the chance it is ranked first.\n\n"
+    << "), the rival most often ranked above it and how often, and the chance it is ranked first.\n\n"
        "| effect | strength | abs(sig/u) | of it seed noise | z expected | p detect | most confused with | distance (u) | p confused | p first |\n"
        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (auto& p : D.power) {
@@ -852,7 +852,8 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
   std::map<std::string, std::map<std::string, int>> confusion;
   int n_eff = 0, n_first = 0, n_none = 0, n_none_ok = 0, n_shrink = 0, n_shrink_ok = 0, n_alike = 0;
   double p_first_sum = 0;  // the design-power prediction of n_first (analysis/gap.hpp)
-  std::map<std::string, std::pair<double, int>> pred_by_effect, hits_by_effect;
+  std::map<std::string, std::pair<double, int>> pred_by_effect;  // sum of p_first, trials
+  std::map<std::string, int> hits_by_effect;
   std::ostringstream rows, tj;
   rows << "| trial | withheld | strength | verdict | ranked first | predicted p first | reported shrink | true shrink |\n"
           "|---|---|---|---|---|---|---|---|\n";
@@ -899,7 +900,7 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
       p_first_sum += p_pred;
       pred_by_effect[t.effect].first += p_pred;
       pred_by_effect[t.effect].second += 1;
-      hits_by_effect[t.effect].first += answer == t.effect;
+      hits_by_effect[t.effect] += answer == t.effect;
       // True shrinkage: the withheld effect at its true strength, on the candidates' seeds.
       auto m = seed_mean(tvc, s.seeds, [&](long sd) { return truth_label(t, sd); });
       std::vector<double> model;
@@ -970,7 +971,7 @@ int cmd_diagnose_selfcheck(const std::string& spec_path, const std::string& out,
         "strength; found: trials where it was ranked first.\n\n| withheld | trials | predicted | found |\n|---|---|---|---|\n";
   for (auto& [n, pr] : pred_by_effect)
     md << "| " << n << " | " << pr.second << " | " << std::fixed << std::setprecision(2) << pr.first << std::defaultfloat << " | "
-       << hits_by_effect[n].first << " |\n";
+       << hits_by_effect[n] << " |\n";
   for (auto& [n, why] : s.excluded) md << "\nExcluded from the selfcheck: " << n << " (" << why << ").\n";
   md << "\n## Trials\n\n" << rows.str();
   write_text(out + "/selfcheck.md", md.str());

@@ -281,7 +281,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
   }
   res.iterations = it;
   res.max_overlap_ratio = worst;
-  if (worst >= tol && (reg.period > 0 || it >= max_iter)) {
+  if (worst >= tol) {  // (the relaxation only stops short of tol after max_iter sweeps)
     // A top-up into a region the flow already crowds: keep the particles that fit, drop the rest
     // (LIGGGHTS likewise inserts fewer than asked and warns). The achieved phi is reported. A
     // one-off fill may do the same when only a few spheres stay jammed (between a wall and the
@@ -323,13 +323,6 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
     res.pos = std::move(kx);
     for (double r : kr) res.diameter.push_back(2 * r);
     return res;
-  }
-  if (worst >= tol) {
-    std::ostringstream os;
-    os << "insertion region '" << reg.name << "' cannot reach phi = " << reg.phi << ": overlaps stay at "
-       << 100 * worst << "% of a radius after " << it << " relaxation sweeps (box too thin for the particle size,"
-       << " or phi too close to random close packing)";
-    throw std::runtime_error(os.str());
   }
   res.pos = std::move(x);
   res.diameter.resize(n);

@@ -13,6 +13,18 @@ static SizeDistribution table3_8_region1() {
   return d;
 }
 
+// A box region of the test material's compliances.
+static InsertionRegion region_of(const Mat& m, const char* name, double phi, const Vec3& lo, const Vec3& hi) {
+  InsertionRegion reg;
+  reg.name = name;
+  reg.phi = phi;
+  reg.lo = lo;
+  reg.hi = hi;
+  reg.compl_n = normal_compliance(m.E, m.nu);
+  reg.compl_t = shear_compliance(m.E, m.nu);
+  return reg;
+}
+
 TEST_CASE("packing 1e4 particles of Table 3.8 region 1 at phi = 0.6", "[insertion]") {
   SizeSampler sampler(table3_8_region1());
   InsertionRegion reg;
@@ -85,13 +97,7 @@ TEST_CASE("lognormal d_eff of Table 2.4 has the expected mean", "[insertion]") {
 TEST_CASE("top-up insertion adds particles only where the region is below phi", "[insertion]") {
   Mat m;
   DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
-  InsertionRegion reg;
-  reg.name = "r";
-  reg.phi = 0.3;
-  reg.lo = {0, 0, 0};
-  reg.hi = {0.004, 0.004, 0.004};
-  reg.compl_n = normal_compliance(m.E, m.nu);
-  reg.compl_t = shear_compliance(m.E, m.nu);
+  InsertionRegion reg = region_of(m, "r", 0.3, {0, 0, 0}, {0.004, 0.004, 0.004});
   SizeSampler sampler(table3_8_region1());
   std::mt19937_64 rng(5);
   const size_t n1 = insert_region(sys, reg, sampler, rng);
@@ -111,13 +117,7 @@ TEST_CASE("insertion keeps spheres out of the walls next to the region", "[inser
   DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
   add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
   add_wall(sys, m, make_plane({0, 0, 0}, {0, 1, 0}, 1, 1));
-  InsertionRegion reg;
-  reg.name = "near walls";
-  reg.phi = 0.45;
-  reg.lo = {0.0, 0.0001, 0.0001};
-  reg.hi = {0.004, 0.004, 0.003};
-  reg.compl_n = normal_compliance(m.E, m.nu);
-  reg.compl_t = shear_compliance(m.E, m.nu);
+  InsertionRegion reg = region_of(m, "near walls", 0.45, {0.0, 0.0001, 0.0001}, {0.004, 0.004, 0.003});
   SizeDistribution big;
   big.kind = SizeDistribution::Kind::Discrete;
   big.diameters = {381e-6, 610e-6};

@@ -11,25 +11,18 @@ standard error. Prints, per seed and as mean +- standard error, the change in ou
 temperature and mass rate over 1.0-1.2 s and 0.9-1.2 s, and the two-way seed sd of the mass rate.
 Usage: refine_paired.py BASE_12 REFINED   (REFINED/i6, i6_seed2, i6_seed3)
 """
-import csv, os, sys
+import os, sys
 import numpy as np
+from outlet import outlet_window
 
 base, ref = sys.argv[1], sys.argv[2]
-
-
-def window(d, t0, t1):
-    rows = list(csv.DictReader(open(os.path.join(d, "mass_out.csv"))))
-    t = np.array([float(r["t_s"]) for r in rows]); m = np.array([float(r["mass_kg"]) for r in rows])
-    T = np.array([float(r["temperature_K"]) for r in rows])
-    s = (t >= t0) & (t < t1)
-    return float((m[s] * T[s]).sum() / m[s].sum()), float(m[s].sum() / (t1 - t0))
 
 
 for t0 in (1.0, 0.9):
     dT, dm, m24 = [], [], []
     for s in ("", "_seed2", "_seed3"):
-        T24, r24 = window(os.path.join(base, f"heated_strip_twoway{s}"), t0, 1.2)
-        T6, r6 = window(os.path.join(ref, f"i6{s}"), t0, 1.2)
+        T24, r24 = outlet_window(os.path.join(base, f"heated_strip_twoway{s}"), t0, 1.2)
+        T6, r6 = outlet_window(os.path.join(ref, f"i6{s}"), t0, 1.2)
         dT.append(T6 - T24); dm.append(r6 - r24); m24.append(r24)
         print(f"window {t0:.1f}-1.2 s, seed{s or '_seed1'}: T {T24:.2f} -> {T6:.2f} K ({T6 - T24:+.2f}), "
               f"rate {1e3 * r24:.3f} -> {1e3 * r6:.3f} g/s ({1e3 * (r6 - r24):+.3f})")

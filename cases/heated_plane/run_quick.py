@@ -20,6 +20,7 @@ Usage: run_quick.py OUT_DIR [--gransol build/gransol] [--jobs 2] [--continue-fro
 import argparse, csv, json, os, shutil, subprocess
 from concurrent.futures import ThreadPoolExecutor
 import numpy as np
+from outlet import outlet_window
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -122,11 +123,7 @@ def window(name, t0=DURATION - 0.2, t1=DURATION):
     """Outlet mixing-cup temperature (K) and mass rate (kg/s) over a window common to every run. The
     outlet temperature of the heated cases still rises at 0.8 s (~75 K/s in the strip case) after the
     mass flow has settled (t_s 0.36-0.68 s), so temperatures are compared over the same window."""
-    rows = list(csv.DictReader(open(os.path.join(a.out, name, "mass_out.csv"))))
-    t = np.array([float(r["t_s"]) for r in rows]); m = np.array([float(r["mass_kg"]) for r in rows])
-    T = np.array([float(r["temperature_K"]) for r in rows])
-    s = (t >= t0) & (t < t1)
-    return float((m[s] * T[s]).sum() / m[s].sum()), float(m[s].sum() / (t1 - t0))
+    return outlet_window(os.path.join(a.out, name), t0, t1)
 
 
 WT, WM = f"outlet_T_window_{DURATION - 0.2:.1f}_{DURATION:.1f}_K", f"mass_rate_window_{DURATION - 0.2:.1f}_{DURATION:.1f}_kg_s"
