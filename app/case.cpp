@@ -129,6 +129,53 @@ static SizeDistribution read_distribution(Section& s, const std::string& data_di
   return d;
 }
 
+// Largest diameter a region can insert (m); the lognormal is taken to 3 sigma as in case_rayleigh_time.
+static double largest_diameter(const SizeDistribution& d) {
+  if (d.kind == SizeDistribution::Kind::Lognormal)
+    return std::min(d.d_max, d.unit * std::exp(d.ln_mean + 3 * d.ln_sigma));
+  return *std::max_element(d.diameters.begin(), d.diameters.end());
+}
+
+// Walls are one-sided (dem/walls.hpp): a particle behind a finite element sees no contact. A region
+// that abuts a wall's back side and has no part in front of it is almost surely a wall whose edge
+// order (normal = edge1 x edge2) was swapped: its particles start inside the wall's plane and the
+// first contact from the front throws them out at hundreds of m/s. The Chapter 3 inlet planes had
+// exactly this error until session 5. Refused before any work, naming both tables.
+static void check_region_faces_walls(const Case& c, const InsertSpec& in, const std::vector<std::string>& wall_where,
+                                     const std::string& where) {
+  const double tol = largest_diameter(in.dist);
+  const Vec3 lo = in.region.lo, L = in.region.hi - in.region.lo;
+  constexpr int K = 7;
+  for (size_t w = 0; w < c.walls.size(); ++w) {
+    const WallElement& e = c.walls[w];
+    if (e.infinite) continue;
+    // Extent of the box along the wall normal: entirely behind (or on) the plane, and within a
+    // diameter of it?
+    double hmin = INFINITY, hmax = -INFINITY;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 p = lo + Vec3{corner & 1 ? L.x : 0, corner & 2 ? L.y : 0, corner & 4 ? L.z : 0};
+      const double h = dot(p - e.origin, e.normal);
+      hmin = std::min(hmin, h);
+      hmax = std::max(hmax, h);
+    }
+    if (hmax > 1e-9 || hmax < -tol) continue;
+    // ... and over the polygon: project a grid of the box's points just in front of the plane.
+    bool over = false;
+    for (int i = 0; i < K && !over; ++i)
+      for (int j = 0; j < K && !over; ++j)
+        for (int k = 0; k < K && !over; ++k) {
+          const Vec3 p = lo + Vec3{L.x * i / (K - 1), L.y * j / (K - 1), L.z * k / (K - 1)};
+          const double h = dot(p - e.origin, e.normal);
+          ClosestPoint cp;
+          over = closest_point(e, p + e.normal * (1e-9 - h), cp) && cp.feature == Feature::Face;
+        }
+    if (over)
+      throw CaseError(where + ": insertion region '" + in.region.name + "' lies against the back of wall '" +
+                      c.wall_names[w] + "' (" + wall_where[w] + "); walls are one-sided (particles live on the +normal side, " +
+                      "normal = edge1 x edge2), so it would not confine them: swap edge1_m and edge2_m, or reverse the vertices");
+  }
+}
+
 Case load_case_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
   Case c;
   c.file = name;
@@ -277,6 +324,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
   c.dem.dt = c.run.dt_s;
   // [[wall]]
   int group = 0;
+  std::vector<std::string> wall_where;  // file:line of each element's [[wall]] table
   for (Section& s : top.array("wall")) {
     const std::string type = s.str("type", "", {"plane", "rectangle", "polygon", "stl"});
     if (type.empty()) throw CaseError(s.where("type") + ": required key is missing");
@@ -285,6 +333,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     try { mi = c.material_index(mname); } catch (const mat::TableError& e) { throw CaseError(s.where("material") + ": " + e.what()); }
     const double Tw = s.num("temperature_K", c.temperature_K, 0, 5000, true);
     const std::string wname = s.str("name", s.path());
+    const std::string wwhere = s.where("type");
     std::vector<WallElement> els;
     try {
       if (type == "plane") els.push_back(make_plane(v3(s.vec("origin_m", 3)), v3(s.vec("normal", 3)), mi, group));
@@ -322,6 +371,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
       if (!e.infinite && !(element_area(e) > 0)) throw CaseError(s.where("type") + ": wall of zero area");
       c.walls.push_back(e);
       c.wall_names.push_back(wname);
+      wall_where.push_back(wwhere);
     }
     ++group;
     s.finish();
@@ -348,6 +398,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     in.region.temperature_K = s.num("temperature_K", c.temperature_K, 0, 5000, true);
     in.dist = read_distribution(s, data_dir);
     s.finish();
+    check_region_faces_walls(c, in, wall_where, s.where("lo_m"));
     c.inserts.push_back(in);
   }
   // [[outlet]]

@@ -45,3 +45,10 @@ set_tests_properties(diagnose_shard_merge PROPERTIES LABELS diagnosis DEPENDS di
   PASS_REGULAR_EXPRESSION "13 runs in the plan, 0 to run here \\(shard 1/2.*shard 1/2 done; run again without --shard to merge")
 set_tests_properties(diagnose_selfcheck_small PROPERTIES FIXTURES_SETUP selfcheck_small)
 set_tests_properties(diagnose_shard_merge PROPERTIES FIXTURES_REQUIRED selfcheck_small)
+# The Chapter 3 full geometry (real stiffness) takes its first fill and 500 steps without the overlap
+# alarm. Before session 5 its resin inlet planes faced away from the inlet and step 100 stopped the
+# run with a 68.6% overlap (particles thrown out at 413 m/s).
+add_test(NAME chapter3_full_geometry_first_500_steps
+  COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/incline_hightemp/full_23C.toml --out ${CMAKE_BINARY_DIR}/ch3_full_first_steps
+          --overwrite --quiet --set run.duration_s=1e-5 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
+set_tests_properties(chapter3_full_geometry_first_500_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300)

@@ -306,4 +306,12 @@ TEST_CASE("bad case input is refused naming key, file and line", "[bad-input]") 
              Contains("wall[0]") && Contains("zero area"));
   CHECK_THAT(error_of(with("hi_m = [0.004, 0.004, 0.0025]", "hi_m = [0.004, 0.004, 0.0003]")), Contains("zero volume"));
   CHECK_THAT(error_of(with("material = \"alumina_board\"", "material = \"carbobead_cp_rt\"")), Contains("not defined"));
+  // A side wall at x = 0 beside the region (x in [0, 4] mm): one-sided, so only +x confines it. The
+  // Chapter 3 inlet planes had their edges in the wrong order (particles thrown out at 413 m/s).
+  const std::string side_wall = "[[wall]]\nname = \"side\"\ntype = \"rectangle\"\nmaterial = \"alumina_board\"\n"
+                                "corner_m = [0.0, 0.0, 0.0]\n";
+  const std::string facing_away = ok + side_wall + "edge1_m = [0.0, 0.0, 0.01]\nedge2_m = [0.0, 0.004, 0.0]\n";  // z x y = -x
+  const std::string facing_in = ok + side_wall + "edge1_m = [0.0, 0.004, 0.0]\nedge2_m = [0.0, 0.0, 0.01]\n";    // y x z = +x
+  CHECK_THAT(error_of(facing_away), Contains("back of wall 'side'") && Contains("bad.toml:") && Contains("swap edge1_m and edge2_m"));
+  CHECK(error_of(facing_in) == "");
 }
