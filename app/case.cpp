@@ -197,12 +197,15 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     c.run.seed = uint64_t(s.integer("seed", 1, 0, (1L << 62)));
     c.run.dt_max_rayleigh_fraction = s.num("dt_max_rayleigh_fraction", 0.25, 0, 1, true);
     c.run.force_dt = s.flag("force_dt", false);
+    c.run.particles_estimate = s.num("particles_estimate", 0, 0, 1e12);
+    c.run.particles_estimate_source = s.str("particles_estimate_source", "");
     s.finish();
   }
   // [output]
   if (top.has("output")) {
     Section s = top.sub("output");
     c.output.snapshot_interval_s = s.num("snapshot_interval_s", 0, 0, 1e6);
+    c.output.mass_flow_scale = s.num("mass_flow_scale", 1, 0, 1e6, true);
     c.output.timeseries_interval_s = s.num("timeseries_interval_s", 1e-3, 0, 1e6, true);
     c.output.checkpoint_interval_s = s.num("checkpoint_interval_s", 0, 0, 1e6);
     c.output.progress_interval_s = s.num("progress_interval_s", 10, 0, 1e6, true);

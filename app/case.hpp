@@ -18,6 +18,11 @@ struct RunSpec {
   uint64_t seed = 1;
   double dt_max_rayleigh_fraction = 0.25;  // refuse dt above this fraction of the Rayleigh time
   bool force_dt = false;
+  // Particles the run holds once it is steady, if known (for `gransol info`'s cost only; 0 = use
+  // the first fill). A continuous inflow fills the plane far beyond the first fill (Chapter 3: the
+  // first fill is 22k particles, the steady bed about 190k), so the first fill alone under-prices it.
+  double particles_estimate = 0;
+  std::string particles_estimate_source;  // where the estimate comes from (free text, printed)
 };
 
 struct OutputSpec {
@@ -25,6 +30,10 @@ struct OutputSpec {
   double timeseries_interval_s = 1e-3;
   double checkpoint_interval_s = 0;  // 0: none (a final checkpoint is still written)
   double progress_interval_s = 10;   // wall-clock seconds
+  // Factor from the modelled domain to the one a measurement saw, for the mass flows in
+  // summary.json (dimensionless): 2 for the thesis's half-width Chapter 3 model (section 3.4:
+  // "multiplied by two"), b_in / strip width for the quick strip.
+  double mass_flow_scale = 1;
 };
 
 struct InsertSpec {

@@ -4,9 +4,16 @@
 #include "materials/library.hpp"
 #include "analysis/observations.hpp"
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include "analysis/mass_flow.hpp"
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
 #include <omp.h>
 #include <chrono>
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -31,11 +38,18 @@ int cmd_diagnose_selfcheck(const std::string& spec, const std::string& out, int 
 static int cmd_info(const std::string& path, const std::vector<std::string>& sets) {
   Case c = load_case(path, sets);
   const double tR = case_rayleigh_time(c);
-  const double n = estimate_particles(c);
+  const double n0 = estimate_particles(c);
+  const double n = c.run.particles_estimate > 0 ? c.run.particles_estimate : n0;
   const long steps = long(std::llround(c.run.duration_s / c.run.dt_s));
   std::cout << "# resolved case: " << path << "\n" << c.text << "\n";
   std::cout << "# ---\n";
-  std::cout << "particles (first fill, estimate): " << std::llround(n) << "\n";
+  std::cout << "particles (first fill, estimate): " << std::llround(n0) << "\n";
+  if (c.run.particles_estimate > 0)
+    std::cout << "particles held once steady (run.particles_estimate, used for the cost): " << std::llround(n)
+              << (c.run.particles_estimate_source.empty() ? "" : " (" + c.run.particles_estimate_source + ")") << "\n";
+  else if (std::any_of(c.inserts.begin(), c.inserts.end(), [](const InsertSpec& in) { return in.region.period > 0; }))
+    std::cout << "note: the case inserts periodically and sets no run.particles_estimate, so the cost below counts the "
+                 "first fill only and is a lower bound\n";
   std::cout << "Rayleigh time of the smallest particle: " << tR << " s\n";
   std::cout << "time step: " << c.run.dt_s << " s (" << 100 * c.run.dt_s / tR << "% of the Rayleigh time)\n";
   std::cout << "steps: " << steps << "\n";
@@ -46,6 +60,60 @@ static int cmd_info(const std::string& path, const std::vector<std::string>& set
   std::cout << "cost: " << ps << " particle-steps; at " << kMeasuredRate
             << " particle-steps/s per core (gransol bench, 1 thread, docs/performance.md) about " << ps / kMeasuredRate / 3600
             << " core-hours\n";
+  return 0;
+}
+
+// Columns of a CSV file with a header row, by name (m: the names wanted).
+static std::map<std::string, std::vector<double>> read_csv_columns(const std::string& path, const std::vector<std::string>& names) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  { std::stringstream ss(line); std::string h; while (std::getline(ss, h, ',')) head.push_back(h); }
+  std::map<std::string, int> idx;
+  for (auto& n : names) {
+    auto it = std::find(head.begin(), head.end(), n);
+    if (it == head.end()) throw std::runtime_error(path + ":1: no column '" + n + "'");
+    idx[n] = int(it - head.begin());
+  }
+  std::map<std::string, std::vector<double>> out;
+  long lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    { std::stringstream ss(line); std::string v; while (std::getline(ss, v, ',')) f.push_back(v); }
+    for (auto& [n, i] : idx) {
+      if (i >= int(f.size())) throw std::runtime_error(path + ":" + std::to_string(lineno) + ": too few columns");
+      out[n].push_back(std::strtod(f[size_t(i)].c_str(), nullptr));
+    }
+  }
+  return out;
+}
+
+// The steady mass flow of a finished (or checkpointed-and-stopped) run directory, recomputed from its
+// mass_out.csv and timeseries.csv: the same figures as summary.json (analysis/mass_flow.hpp).
+static int cmd_mass_flow(const std::string& dir, double scale) {
+  auto out = read_csv_columns(dir + "/mass_out.csv", {"t_s", "mass_kg"});
+  auto ts = read_csv_columns(dir + "/timeseries.csv", {"t_s", "mass_in_kg"});
+  if (!(scale > 0)) {
+    scale = 1;
+    try { scale = load_case(dir + "/case.toml", {}).output.mass_flow_scale; } catch (const std::exception&) {}
+  }
+  std::vector<size_t> order(out["t_s"].size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return out["t_s"][a] < out["t_s"][b]; });
+  std::vector<double> ot, om;
+  for (size_t i : order) { ot.push_back(out["t_s"][i]); om.push_back(out["mass_kg"][i]); }
+  const double t_end = ts["t_s"].empty() ? 0 : ts["t_s"].back();
+  const auto f = analysis::steady_mass_flow(ot, om, ts["t_s"], ts["mass_in_kg"], t_end);
+  auto j = [](double x) { std::ostringstream o; if (std::isfinite(x)) o << std::setprecision(10) << x; else o << "null"; return o.str(); };
+  std::cout << "{\"dir\": \"" << dir << "\", \"t_end_s\": " << j(t_end) << ", \"mass_flow_scale\": " << j(scale)
+            << ", \"steady_found\": " << (f.steady ? 1 : 0) << ", \"t_steady_s\": " << j(f.steady ? f.t_steady_s : NAN)
+            << ", \"mass_flow_window_from_s\": " << j(f.window_from_s) << ", \"mass_flow_g_per_s\": " << j(1e3 * scale * f.beta1_kg_s)
+            << ", \"beta0_g\": " << j(1e3 * scale * f.beta0_kg) << ", \"mass_inflow_g_per_s\": " << j(1e3 * scale * f.inflow_kg_s)
+            << ", \"inlet_outlet_diff_pct\": " << j(f.inlet_outlet_diff_pct) << ", \"events\": " << f.events << "}\n";
   return 0;
 }
 
@@ -100,6 +168,12 @@ int main(int argc, char** argv) {
   std::string plot_dir;
   plot->add_option("dir", plot_dir)->required();
 
+  auto* mflow = app.add_subcommand("mass-flow", "steady mass flow of a run directory (Eq. 3.11 trendline, t_s, inlet-outlet difference) as JSON");
+  std::string mflow_dir;
+  double mflow_scale = 0;
+  mflow->add_option("dir", mflow_dir)->required();
+  mflow->add_option("--scale", mflow_scale, "factor to the measured domain (default: the run's output.mass_flow_scale)");
+
   auto* diag = app.add_subcommand("diagnose", "locate a model-measurement gap and rank the unmodelled effects that explain it");
   std::string dspec, dout, dobs, dshard;
   int djobs = 2;
@@ -143,6 +217,7 @@ int main(int argc, char** argv) {
       if (dspec.empty() || dout.empty()) { std::cerr << "gransol diagnose: SPEC and --out are required\n"; return 2; }
       return cmd_diagnose(dspec, dout, dobs, djobs, dshard);
     }
+    if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale);
     if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads);
     if (*mlist) return cmd_materials_list();
     if (*meval) return cmd_materials_eval(pair, Ts, mjson, interp);

@@ -17,6 +17,9 @@ ap.add_argument("root", nargs="?", default="runs")
 ap.add_argument("out", nargs="?", default="docs/report")
 ap.add_argument("--roi", type=float, nargs=2, default=[0.100, 0.150], help="region of interest in x, m")
 ap.add_argument("--from", dest="t0", type=float, default=0.15, help="start of the averaging window, s")
+ap.add_argument("--incline", help="directory of Chapter 3 quick runs named <T>C_* (e.g. /work/runs/incq)")
+ap.add_argument("--incline-scale", type=float, default=0, help="mass-flow scale if the runs' case.toml lacks output.mass_flow_scale")
+ap.add_argument("--gransol", default="build/gransol")
 args = ap.parse_args()
 ROOT, OUT = args.root, args.out
 os.makedirs(OUT, exist_ok=True)
@@ -71,10 +74,67 @@ lines += ["", "The quick variant is an 8 mm periodic strip, 150 mm long, E/100, 
           "interest sees the developing flow, not the thesis's steady state on a 410 mm plane, so neither the absolute",
           "velocities nor the sensitivities are expected to match yet. The full cases (`cases/sensitivity/full_*.toml`)",
           "and longer quick runs settle it.", ""]
-lines += ["## Tables 3.9 and 3.10, Figures 3.7-3.12 (high-temperature incline)", "",
-          "Not reproduced yet: `cases/incline_hightemp/quick_*` costs 6.7e10 particle-steps per temperature",
-          "(`gransol info`), about 2.4 core-hours at the measured 7.65e6 particle-steps/s, and the insertion period of regions 1-3 is",
-          "not calibrated yet. See docs/cases/incline_hightemp.md.", "",
+lines += ["## Tables 3.9 and 3.10, Figure 3.7 (high-temperature incline, quick strip)", ""]
+# Table 3.9 (beta_1 g/s, beta_0 g; the model rows are the half-width domain) and Table 3.10 (t_s s,
+# inlet-outlet difference %).
+TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.88, -22.1), 800: (3.94, -30.4)}
+TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}
+EXPERIMENT_G_S = 12.7
+inc = {}
+if args.incline:
+    import subprocess
+    for T in TABLE_3_9:
+        ds = sorted(glob.glob(os.path.join(args.incline, f"{T}C_*")))
+        ds = [d for d in ds if os.path.exists(os.path.join(d, "mass_out.csv")) and os.path.exists(os.path.join(d, "timeseries.csv"))]
+        if ds:
+            js = subprocess.run([args.gransol, "mass-flow", ds[0]] + (["--scale", str(args.incline_scale)] if args.incline_scale else []),
+                                capture_output=True, text=True, check=True).stdout
+            inc[T] = json.loads(js)
+if inc:
+    r23 = inc.get(23, {}).get("mass_flow_g_per_s")
+    lines += [f"Runs: `{args.incline}` (one seed each; mass flows scaled to the full 50.8 mm inlet width by "
+              f"{next(iter(inc.values()))['mass_flow_scale']:g}, the factor b_in / strip width). Thesis model rows are its half-width "
+              "Table 3.9 values times 2 (section 3.4). Steady onset and trendline from `gransol mass-flow DIR` (analysis/mass_flow.hpp).", "",
+              "| T, C | thesis 2 beta_1, g/s | thesis change | gransol mass flow, g/s | gransol change | gransol inflow, g/s | thesis t_s, s | gransol t_s, s | thesis dm/m_in | gransol dm/m_in | run end, s |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    b23 = TABLE_3_9[23][0]
+    for T, (b1, b0) in TABLE_3_9.items():
+        ts_th, dm_th = TABLE_3_10[T]
+        if T in inc:
+            r = inc[T]
+            mf = r["mass_flow_g_per_s"]
+            ch = f"{100 * (mf - r23) / r23:+.1f}%" if r23 and T != 23 else "-"
+            ts = f"{r['t_steady_s']:.2f}" if r["t_steady_s"] is not None else "not steady"
+            dm = f"{r['inlet_outlet_diff_pct']:+.1f}%" if r["inlet_outlet_diff_pct"] is not None else "-"
+            lines.append(f"| {T} | {2 * b1:.2f} | {100 * (b1 - b23) / b23:+.1f}% | {mf:.2f} | {ch} | {r['mass_inflow_g_per_s']:.2f} | {ts_th} | {ts} | {dm_th:+.1f}% | {dm} | {r['t_end_s']:.2f} |")
+        else:
+            lines.append(f"| {T} | {2 * b1:.2f} | {100 * (b1 - b23) / b23:+.1f}% | not run | | | {ts_th} | | {dm_th:+.1f}% | | |")
+    if 23 in inc:
+        lines += ["", f"Experiment (Table 3.9): {EXPERIMENT_G_S} g/s. The 23 C quick run gives {r23:.2f} g/s "
+                  f"({100 * (r23 - EXPERIMENT_G_S) / EXPERIMENT_G_S:+.1f}%); the insertion period of regions 1-3 was chosen for it "
+                  "(docs/cases/incline_hightemp.md)."]
+    # Figure 3.7: mass out against time, every temperature, full width.
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for T in inc:
+        d = inc[T]["dir"]
+        import csv
+        rows = list(csv.DictReader(open(os.path.join(d, "mass_out.csv"))))
+        t = np.array(sorted(float(r["t_s"]) for r in rows))
+        m = np.cumsum([float(r["mass_kg"]) for r in sorted(rows, key=lambda r: float(r["t_s"]))]) * 1e3 * inc[T]["mass_flow_scale"]
+        ax.plot(t, m, label=f"{T} C")
+    ax.set_xlabel("t, s"); ax.set_ylabel("mass out (full width), g"); ax.legend()
+    fig.tight_layout(); fig.savefig(os.path.join(OUT, "figure3_7_mass_out_quick.png"), dpi=120)
+    lines += ["", "![Figure 3.7 form: mass out against time](figure3_7_mass_out_quick.png)", "",
+              "beta_0 is not compared: the quick plane is 80 mm long against the thesis's 246.3 mm, and the plane's holdup "
+              "(which sets beta_0) scales with its length. Maps (Figures 3.8-3.12): `gransol plot DIR` per run; the strip is "
+              "3.175 mm wide, under one 3.7 mm cell, so they are profiles along x.", ""]
+    json.dump(inc, open(os.path.join(OUT, "incline_quick.json"), "w"), indent=1)
+else:
+    lines += ["Not run: pass `--incline DIR` with runs named `<T>C_*` (see docs/cases/incline_hightemp.md).", ""]
+lines += [
           "## Figure 2.12 (hopper, CDT against EPSD2)", "", "Not built yet (needs the Table 2.1 hopper as an STL mesh).", ""]
 open(os.path.join(OUT, "thesis_report.md"), "w").write("\n".join(lines) + "\n")
 json.dump({k: v[0] for k, v in res.items()}, open(os.path.join(OUT, "sensitivity_quick.json"), "w"), indent=1)

@@ -1,6 +1,7 @@
 // The diagnosis's parts, each against a planted answer: the observation reader (good and bad
 // files), observables of a hand-built run, the gap statistics, and the effect library.
 #include "analysis/gap.hpp"
+#include "analysis/mass_flow.hpp"
 #include "analysis/observables.hpp"
 #include "analysis/observations.hpp"
 #include "app/case.hpp"
@@ -341,4 +342,44 @@ TEST_CASE("gap: design power with noisy signatures (Monte Carlo)", "[analysis][g
   CHECK(std::fabs(double(det) / trials - pred_det / trials) < 0.05);
   CHECK(std::fabs(double(conf) / trials - pred_conf / trials) < 0.05);
   CHECK(pred_noise_det / trials < 0.01);
+}
+
+// Eq. 3.11 on a constructed mass-out signal: the outlet rate ramps linearly from 0 to R over the
+// first second, then holds R to the end (3 s), in events of 1e-7 kg (one particle). Analytically the
+// mass out after the ramp is R t - R/2, so beta_1 = R and beta_0 = -R/2; the inflow is R throughout.
+TEST_CASE("steady mass flow: t_s, the Eq. 3.11 trendline and the inlet-outlet difference on a ramp-then-plateau signal", "[analysis]") {
+  const double R = 0.8e-3, m = 1e-7, t_end = 3.0;
+  auto rate = [&](double t) { return t < 1.0 ? R * t : R; };
+  std::vector<double> ot, om, it, im;
+  // Events where the cumulative mass crosses k m: cumulative M(t) = R t^2 / 2 (t < 1), R t - R / 2 after.
+  for (long k = 1;; ++k) {
+    const double M = double(k) * m;
+    const double t = M < 0.5 * R ? std::sqrt(2 * M / R) : (M + 0.5 * R) / R;
+    if (t >= t_end) break;
+    ot.push_back(t);
+    om.push_back(m);
+  }
+  for (double t = 0; t <= t_end + 1e-12; t += 0.01) { it.push_back(t); im.push_back(1e-3 + R * t); }
+  const auto f = analysis::steady_mass_flow(ot, om, it, im, t_end);
+  REQUIRE(f.steady);
+  // The 15% band opens at 0.85 s; the ramp's last bins then still fail the 5% trend test.
+  CHECK(f.t_steady_s >= 0.84);
+  CHECK(f.t_steady_s <= 1.2);
+  CHECK(f.beta1_kg_s == Approx(R).epsilon(0.01));
+  CHECK(f.beta0_kg == Approx(-0.5 * R).epsilon(0.03));
+  CHECK(std::fabs(f.inlet_outlet_diff_pct) < 1.0);
+  CHECK(rate(2.0) == R);
+  // A rate that doubles over the run is not steady: the fit falls back to the final half.
+  std::vector<double> ot2, om2;
+  for (long k = 1;; ++k) {
+    // rate = R (1 + t / t_end): M = R (t + 0.5 t^2 / t_end)
+    const double M = double(k) * m, a = 0.5 * R / t_end, b = R;
+    const double t = (-b + std::sqrt(b * b + 4 * a * M)) / (2 * a);
+    if (t >= t_end) break;
+    ot2.push_back(t);
+    om2.push_back(m);
+  }
+  const auto g = analysis::steady_mass_flow(ot2, om2, it, im, t_end);
+  CHECK_FALSE(g.steady);
+  CHECK(g.window_from_s == Approx(1.5));
 }

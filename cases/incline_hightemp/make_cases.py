@@ -26,15 +26,47 @@ REGIONS = [
 
 # The thesis does not give the insertion period of regions 1-3. It is calibrated once, at 23 C, so
 # that the full-width steady mass flow matches the experiment's 12.7 g/s (Table 3.9), and kept for
-# every other temperature. Value recorded in docs/cases/incline_hightemp.md.
-INSERT_PERIOD_S = 0.05
+# every other temperature. Calibrated on the quick strip (session 5): two 1 s trial runs at 23 C
+# inserted 0.78 g/s (period 0.03 s) and 0.68 g/s (0.045 s) per strip against the target
+# 12.7 g/s x STRIP_W / b_in = 0.794 g/s, so 0.03 s; the steady outflow of the 3 s run is the check
+# (docs/cases/incline_hightemp.md). The full cases carry the same period, not calibrated at full
+# fidelity (that costs ~7,400 core-hours per run, gransol info).
+INSERT_PERIOD_S = 0.03
+
+
+# Width of the quick form's periodic strip across the inlet (m): an eighth of the half-width inlet
+# w = 25.4 mm (Table 3.6), about 7.5 diameters of the 381-471 um sizes (Table 3.8).
+STRIP_W = 0.003175
+# Full-width inlet b_in = 50.8 mm (Table 2.1): the strip's mass flow times STRIP_SCALE is the
+# full-width figure compared with Table 3.9's 12.7 g/s (experiment) and 2 x beta_1 (model).
+STRIP_SCALE = 0.0508 / STRIP_W
 
 
 def fidelity(name):
     if name == "full":
-        return dict(E_scale=1.0, dt=2.0e-8, duration=20.0, L2=0.2463, note="real stiffness, full plane, 20 s (Table 3.10's t_s up to 15.3 s)")
-    # quick: E / 1000 (Table 2.3 shows E moving the mean velocity by ~1%), 1.5 s, first 80 mm of the plane.
-    return dict(E_scale=1e-3, dt=5.0e-7, duration=1.5, L2=0.080, note="E/1000, first 80 mm of the plane, 1.5 s")
+        return dict(E_scale=1.0, dt=2.0e-8, duration=20.0, L2=0.2463, strip=False,
+                    note="real stiffness, full plane, 20 s (Table 3.10's t_s up to 15.3 s)")
+    # quick: a periodic strip STRIP_W wide cut across the inlet (no side wall B, no symmetry plane
+    # A, no lateral spreading beyond L1), E / 1e4, the first 80 mm of the plane, 3 s. E / 1e5 was
+    # tried first: overlaps reached 5.3% of a radius at 0.67 s and the run stopped. The reductions
+    # are listed in docs/cases/incline_hightemp.md.
+    return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True,
+                note=f"periodic strip {STRIP_W * 1e3:.3f} mm wide across the inlet, E/1e4, first 80 mm of the plane, 3 s")
+
+
+# Table 3.9's beta_0 (g, half width): the steady mass-out line m = beta_1 t + beta_0 lags the inflow,
+# so the plane holds about (first fill - beta_0) once steady. gransol info prices the full cases
+# with that holdup, not with the first fill alone (which under-prices them about 9x).
+BETA0_G = {23: -18.9, 200: -13.3, 400: -14.9, 600: -22.1, 800: -30.4}
+RHO = 3270.0           # kg/m3, Carbobead CP (Table 2.6 / section 3.3)
+M_MEAN_KG = 1.053e-7   # number-mean particle mass of the Table 3.8 region 2/5 mix (381 um dominant)
+
+
+def first_fill_mass_kg():
+    m = 0.0
+    for (_, lo, hi, _, phi, _, _) in REGIONS:
+        m += phi * RHO * (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2])
+    return m
 
 
 def write(fid, T):
@@ -50,11 +82,19 @@ def write(fid, T):
         f"duration_s = {f['duration']}",
         f"dt_s = {f['dt']}",
         "seed = 1",
+    ]
+    if fid == "full":
+        n_hold = (first_fill_mass_kg() - BETA0_G[T] * 1e-3) / M_MEAN_KG
+        lines += [f"particles_estimate = {n_hold:.0f}",
+                  f'particles_estimate_source = "first fill {first_fill_mass_kg() * 1e3:.2f} g minus Table 3.9 beta_0 = {BETA0_G[T]} g, over a mean particle mass of {M_MEAN_KG} kg"']
+    lines += [
         "",
         "[output]",
         "timeseries_interval_s = 0.01",
         "snapshot_interval_s = 0.5",
         "checkpoint_interval_s = 0.5",
+        f"mass_flow_scale = {(STRIP_SCALE if f['strip'] else 2.0):.4f}   # to the full width: "
+        + ("b_in / strip width (Table 2.1)" if f["strip"] else "x2 for the symmetry plane, as section 3.4 did"),
         "",
         "[materials]",
         f"temperature_K = {TK:.2f}              # Tables 3.4-3.5 at {T} C",
@@ -65,8 +105,16 @@ def write(fid, T):
         "skin_m = 235.6e-6                   # section 3.3.1",
         "",
         "[domain]",
-        f"lo_m = [0.040, {y0 - 0.002}, -0.002]",
-        f"hi_m = [{x_end + 0.01:.4f}, 0.080, 0.042]",
+    ]
+    z0, z1 = (0.0144, 0.0144 + STRIP_W) if f["strip"] else (-0.0002, 0.0398)
+    if f["strip"]:
+        lines += [f"lo_m = [0.040, {y0 - 0.002}, {z0}]",
+                  f"hi_m = [{x_end + 0.01:.4f}, 0.080, {z1:.5f}]",
+                  "periodic = [false, false, true]     # the strip repeats across the width"]
+    else:
+        lines += [f"lo_m = [0.040, {y0 - 0.002}, -0.002]",
+                  f"hi_m = [{x_end + 0.01:.4f}, 0.080, 0.042]"]
+    lines += [
         "# plane inclined 27.3 degrees (Table 2.1, section 3.3.2); y is the plane normal:",
 
         f"gravity_m_s2 = [{9.81 * 0.458649:.6f}, {-9.81 * 0.888617:.6f}, 0.0]",
@@ -75,10 +123,13 @@ def write(fid, T):
         'name = "plane"',
         'type = "rectangle"',
         'material = "alumina_board"',
-        f"corner_m = [0.040, {y0}, -0.0002]",
-        "edge1_m = [0.0, 0.0, 0.040]",
+        f"corner_m = [0.040, {y0}, {z0}]",
+        f"edge1_m = [0.0, 0.0, {z1 - z0:.5f}]",
         f"edge2_m = [{x_end - 0.040 + 0.005:.4f}, 0.0, 0.0]",
         "",
+    ]
+    if not f["strip"]:
+        lines += [
         "[[wall]]",
         'name = "plane_B_side_wall"',
         'type = "rectangle"',
@@ -103,6 +154,8 @@ def write(fid, T):
         f"edge1_m = [{L1 - 0.046:.4f}, 0.0, 0.0]",
         "edge2_m = [0.0, 0.030, 0.0]",
         "",
+        ]
+    lines += [
         "[[wall]]",
         'name = "resin_inlet_back"',
         'type = "rectangle"',
@@ -110,7 +163,7 @@ def write(fid, T):
         f"corner_m = [0.046, {y0}, 0.0144]",
         "# normal = edge1 x edge2 = +x, down the slope into the inlet channel",
         "edge1_m = [0.0, 0.030, 0.0]",
-        "edge2_m = [0.0, 0.0, 0.0254]",
+        f"edge2_m = [0.0, 0.0, {z1 - 0.0144:.5f}]",
         "",
         "[[outlet]]",
         'name = "plane_end"',
@@ -132,7 +185,7 @@ def write(fid, T):
             "[[insert]]",
             f'name = "region_{r}"                 # Table 3.7 row {r}, Table 3.8 column {r}',
             f"lo_m = [{lo[0]}, {lo[1]}, {lo[2]}]",
-            f"hi_m = [{hi[0]}, {hi[1]}, {hi[2]}]",
+            f"hi_m = [{hi[0]}, {hi[1]}, {min(hi[2], z1):.5f}]",
             f"velocity_m_s = [{vx}, 0.0, 0.0]",
             f"phi = {phi}",
             'material = "carbobead_cp"',
