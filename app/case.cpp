@@ -129,13 +129,6 @@ static SizeDistribution read_distribution(Section& s, const std::string& data_di
   return d;
 }
 
-// Largest diameter a region can insert (m); the lognormal is taken to 3 sigma as in case_rayleigh_time.
-static double largest_diameter(const SizeDistribution& d) {
-  if (d.kind == SizeDistribution::Kind::Lognormal)
-    return std::min(d.d_max, d.unit * std::exp(d.ln_mean + 3 * d.ln_sigma));
-  return *std::max_element(d.diameters.begin(), d.diameters.end());
-}
-
 // Walls are one-sided (dem/walls.hpp): a particle behind a finite element sees no contact. A region
 // that abuts a wall's back side and has no part in front of it is almost surely a wall whose edge
 // order (normal = edge1 x edge2) was swapped: its particles start inside the wall's plane and the
@@ -143,7 +136,7 @@ static double largest_diameter(const SizeDistribution& d) {
 // exactly this error until session 5. Refused before any work, naming both tables.
 static void check_region_faces_walls(const Case& c, const InsertSpec& in, const std::vector<std::string>& wall_where,
                                      const std::string& where) {
-  const double tol = largest_diameter(in.dist);
+  const double tol = in.dist.max_diameter();  // m
   const Vec3 lo = in.region.lo, L = in.region.hi - in.region.lo;
   constexpr int K = 7;
   for (size_t w = 0; w < c.walls.size(); ++w) {

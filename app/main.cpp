@@ -94,7 +94,7 @@ static std::map<std::string, std::vector<double>> read_csv_columns(const std::st
 
 // The steady mass flow of a finished (or checkpointed-and-stopped) run directory, recomputed from its
 // mass_out.csv and timeseries.csv: the same figures as summary.json (analysis/mass_flow.hpp).
-static int cmd_mass_flow(const std::string& dir, double scale) {
+static int cmd_mass_flow(const std::string& dir, double scale, const analysis::SteadyCriteria& crit) {
   auto out = read_csv_columns(dir + "/mass_out.csv", {"t_s", "mass_kg"});
   auto ts = read_csv_columns(dir + "/timeseries.csv", {"t_s", "mass_in_kg"});
   if (!(scale > 0)) {
@@ -107,9 +107,10 @@ static int cmd_mass_flow(const std::string& dir, double scale) {
   std::vector<double> ot, om;
   for (size_t i : order) { ot.push_back(out["t_s"][i]); om.push_back(out["mass_kg"][i]); }
   const double t_end = ts["t_s"].empty() ? 0 : ts["t_s"].back();
-  const auto f = analysis::steady_mass_flow(ot, om, ts["t_s"], ts["mass_in_kg"], t_end);
+  const auto f = analysis::steady_mass_flow(ot, om, ts["t_s"], ts["mass_in_kg"], t_end, crit);
   auto j = [](double x) { std::ostringstream o; if (std::isfinite(x)) o << std::setprecision(10) << x; else o << "null"; return o.str(); };
   std::cout << "{\"dir\": \"" << dir << "\", \"t_end_s\": " << j(t_end) << ", \"mass_flow_scale\": " << j(scale)
+            << ", \"steady_bin_s\": " << j(crit.bin_s) << ", \"steady_band\": " << j(crit.band)
             << ", \"steady_found\": " << (f.steady ? 1 : 0) << ", \"t_steady_s\": " << j(f.steady ? f.t_steady_s : NAN)
             << ", \"mass_flow_window_from_s\": " << j(f.window_from_s) << ", \"mass_flow_g_per_s\": " << j(1e3 * scale * f.beta1_kg_s)
             << ", \"beta0_g\": " << j(1e3 * scale * f.beta0_kg) << ", \"mass_inflow_g_per_s\": " << j(1e3 * scale * f.inflow_kg_s)
@@ -173,6 +174,10 @@ int main(int argc, char** argv) {
   double mflow_scale = 0;
   mflow->add_option("dir", mflow_dir)->required();
   mflow->add_option("--scale", mflow_scale, "factor to the measured domain (default: the run's output.mass_flow_scale)");
+  analysis::SteadyCriteria mflow_crit;
+  mflow->add_option("--bin", mflow_crit.bin_s, "steady test: outlet-rate bin width, s (default 0.04)");
+  mflow->add_option("--band", mflow_crit.band, "steady test: every later bin within this fraction of the final-half mean (default 0.15)");
+  mflow->add_option("--trend", mflow_crit.trend, "steady test: largest linear trend of the rate over the rest of the run (default 0.05)");
 
   auto* diag = app.add_subcommand("diagnose", "locate a model-measurement gap and rank the unmodelled effects that explain it");
   std::string dspec, dout, dobs, dshard;
@@ -217,7 +222,7 @@ int main(int argc, char** argv) {
       if (dspec.empty() || dout.empty()) { std::cerr << "gransol diagnose: SPEC and --out are required\n"; return 2; }
       return cmd_diagnose(dspec, dout, dobs, djobs, dshard);
     }
-    if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale);
+    if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale, mflow_crit);
     if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads);
     if (*mlist) return cmd_materials_list();
     if (*meval) return cmd_materials_eval(pair, Ts, mjson, interp);

@@ -83,6 +83,9 @@ def write(fid, T):
         f"dt_s = {f['dt']}",
         "seed = 1",
     ]
+    if fid == "quick":
+        lines += ["particles_estimate = 10500",
+                  'particles_estimate_source = "measured: the 23 C quick run held 10,400-10,700 particles from 1.5 s on (session 5)"']
     if fid == "full":
         n_hold = (first_fill_mass_kg() - BETA0_G[T] * 1e-3) / M_MEAN_KG
         lines += [f"particles_estimate = {n_hold:.0f}",
