@@ -94,9 +94,19 @@ static std::map<std::string, std::vector<double>> read_csv_columns(const std::st
 
 // The steady mass flow of a finished (or checkpointed-and-stopped) run directory, recomputed from its
 // mass_out.csv and timeseries.csv: the same figures as summary.json (analysis/mass_flow.hpp).
-static int cmd_mass_flow(const std::string& dir, double scale, const analysis::SteadyCriteria& crit) {
+static int cmd_mass_flow(const std::string& dir, double scale, const analysis::SteadyCriteria& crit, double until) {
   auto out = read_csv_columns(dir + "/mass_out.csv", {"t_s", "mass_kg"});
   auto ts = read_csv_columns(dir + "/timeseries.csv", {"t_s", "mass_in_kg"});
+  if (until > 0) {  // the run as if it had ended at `until` (runs of different lengths on a common window)
+    for (auto* tab : {&out, &ts}) {
+      std::map<std::string, std::vector<double>> cut;
+      const auto& t = (*tab)["t_s"];
+      for (auto& [k, col] : *tab)
+        for (size_t i = 0; i < col.size(); ++i)
+          if (t[i] <= until + 1e-9) cut[k].push_back(col[i]);
+      *tab = cut;
+    }
+  }
   if (!(scale > 0)) {
     scale = 1;
     try { scale = load_case(dir + "/case.toml", {}).output.mass_flow_scale; } catch (const std::exception&) {}
@@ -175,6 +185,8 @@ int main(int argc, char** argv) {
   mflow->add_option("dir", mflow_dir)->required();
   mflow->add_option("--scale", mflow_scale, "factor to the measured domain (default: the run's output.mass_flow_scale)");
   analysis::SteadyCriteria mflow_crit;
+  double mflow_until = 0;
+  mflow->add_option("--until", mflow_until, "treat the run as ended at this time, s (compare runs on a common window)");
   mflow->add_option("--bin", mflow_crit.bin_s, "steady test: outlet-rate bin width, s (default 0.04)");
   mflow->add_option("--band", mflow_crit.band, "steady test: every later bin within this fraction of the final-half mean (default 0.15)");
   mflow->add_option("--trend", mflow_crit.trend, "steady test: largest linear trend of the rate over the rest of the run (default 0.05)");
@@ -222,7 +234,7 @@ int main(int argc, char** argv) {
       if (dspec.empty() || dout.empty()) { std::cerr << "gransol diagnose: SPEC and --out are required\n"; return 2; }
       return cmd_diagnose(dspec, dout, dobs, djobs, dshard);
     }
-    if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale, mflow_crit);
+    if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale, mflow_crit, mflow_until);
     if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads);
     if (*mlist) return cmd_materials_list();
     if (*meval) return cmd_materials_eval(pair, Ts, mjson, interp);

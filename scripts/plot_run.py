@@ -19,12 +19,12 @@ import matplotlib.pyplot as plt
 def read_case_frame(d):
     # The plane normal: the axis along which gravity has its largest negative component, unless
     # the run is in the z-normal plane frame. x is always down the slope.
-    import re
-    text = open(os.path.join(d, "case.toml")).read()
-    m = re.search(r"gravity_m_s2\s*=\s*\[([^\]]*)\]", text)
+    import tomllib  # the run's case.toml is the resolved case, arrays one value per line
+    with open(os.path.join(d, "case.toml"), "rb") as fh:
+        dom = tomllib.load(fh).get("domain", {})
     normal = 2
-    if m:
-        g = [float(v) for v in m.group(1).split(",")]
+    if "gravity_m_s2" in dom:
+        g = [float(v) for v in dom["gravity_m_s2"]]
         normal = int(np.argmin(g[1:]) + 1) if g[1] < g[2] else 2
         if abs(g[1]) > abs(g[2]):
             normal = 1
