@@ -19,6 +19,8 @@ ap.add_argument("--roi", type=float, nargs=2, default=[0.100, 0.150], help="regi
 ap.add_argument("--from", dest="t0", type=float, default=0.15, help="start of the averaging window, s")
 ap.add_argument("--incline", help="directory of Chapter 3 quick runs named <T>C_* (e.g. /work/runs/incq)")
 ap.add_argument("--incline-scale", type=float, default=0, help="mass-flow scale if the runs' case.toml lacks output.mass_flow_scale")
+ap.add_argument("--incline-until", type=float, default=0, help="compare the incline runs as if each ended at this time, s")
+ap.add_argument("--incline-bin", type=float, default=0.04, help="steady test's bin width for the incline runs, s")
 ap.add_argument("--gransol", default="build/gransol")
 args = ap.parse_args()
 ROOT, OUT = args.root, args.out
@@ -87,7 +89,9 @@ if args.incline:
         ds = sorted(glob.glob(os.path.join(args.incline, f"{T}C_*")))
         ds = [d for d in ds if os.path.exists(os.path.join(d, "mass_out.csv")) and os.path.exists(os.path.join(d, "timeseries.csv"))]
         if ds:
-            js = subprocess.run([args.gransol, "mass-flow", ds[0]] + (["--scale", str(args.incline_scale)] if args.incline_scale else []),
+            js = subprocess.run([args.gransol, "mass-flow", ds[0], "--bin", str(args.incline_bin)]
+                                + (["--scale", str(args.incline_scale)] if args.incline_scale else [])
+                                + (["--until", str(args.incline_until)] if args.incline_until else []),
                                 capture_output=True, text=True, check=True).stdout
             inc[T] = json.loads(js)
 if inc:
