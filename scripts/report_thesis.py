@@ -139,7 +139,9 @@ if inc:
 else:
     lines += ["Not run: pass `--incline DIR` with runs named `<T>C_*` (see docs/cases/incline_hightemp.md).", ""]
 lines += [
-          "## Figure 2.12 (hopper, CDT against EPSD2)", "", "Not built yet (needs the Table 2.1 hopper as an STL mesh).", ""]
+          "## Figure 2.12 (hopper, CDT against EPSD2)", "", ("Not built yet. The wall code reads STL meshes and the lognormal sizes of Table 2.4, but the hopper's "
+           "shape is in Figure 2.5, which the text lacks; Table 2.1's dimensions alone leave it open. Cost at real "
+           "stiffness: 187,890 particles x 5 s / 2e-8 s = 4.7e13 particle-steps, about 1,700 core-hours at 7.65e6/s."), ""]
 open(os.path.join(OUT, "thesis_report.md"), "w").write("\n".join(lines) + "\n")
 json.dump({k: v[0] for k, v in res.items()}, open(os.path.join(OUT, "sensitivity_quick.json"), "w"), indent=1)
 print("\n".join(lines))
