@@ -20,9 +20,15 @@ std::pair<double, double> line_fit(const std::vector<double>& x, const std::vect
 }
 }  // namespace
 
-SteadyMassFlow steady_mass_flow(const std::vector<double>& out_t, const std::vector<double>& out_m,
+SteadyMassFlow steady_mass_flow(const std::vector<double>& out_t_any, const std::vector<double>& out_m_any,
                                 const std::vector<double>& in_t, const std::vector<double>& in_cum, double t_end,
                                 const SteadyCriteria& c) {
+  // Events by time (outlets record them per step in particle order; restarts append).
+  std::vector<size_t> order(out_t_any.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return out_t_any[a] < out_t_any[b]; });
+  std::vector<double> out_t, out_m;
+  for (size_t i : order) { out_t.push_back(out_t_any[i]); out_m.push_back(out_m_any[i]); }
   SteadyMassFlow r;
   const size_t nb = size_t(std::floor(t_end / c.bin_s + 1e-9));
   std::vector<double> rate(nb, 0.0);
@@ -69,6 +75,17 @@ SteadyMassFlow steady_mass_flow(const std::vector<double>& out_t, const std::vec
   r.inflow_kg_s = line_fit(ti, mi).first;
   r.inlet_outlet_diff_pct = r.inflow_kg_s > 0 ? 100.0 * (r.beta1_kg_s - r.inflow_kg_s) / r.inflow_kg_s : NAN;
   return r;
+}
+
+std::map<std::string, double> mass_flow_summary(const SteadyMassFlow& f, double scale) {
+  return {{"mass_flow_scale", scale},
+          {"steady_found", f.steady ? 1.0 : 0.0},
+          {"t_steady_s", f.steady ? f.t_steady_s : NAN},
+          {"mass_flow_window_from_s", f.window_from_s},
+          {"mass_flow_g_per_s", 1e3 * scale * f.beta1_kg_s},
+          {"beta0_g", 1e3 * scale * f.beta0_kg},
+          {"mass_inflow_g_per_s", 1e3 * scale * f.inflow_kg_s},
+          {"inlet_outlet_diff_pct", f.inlet_outlet_diff_pct}};
 }
 
 }  // namespace gransol::analysis

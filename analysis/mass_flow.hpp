@@ -3,6 +3,8 @@
 // m(t) = beta_1 t + beta_0 of the mass out after t_s (thesis Eq. 3.11, Table 3.9) and the
 // inlet-outlet mass-rate difference over the same window (Table 3.10). Free functions over plain
 // vectors so a test can call them on a constructed signal.
+#include <map>
+#include <string>
 #include <vector>
 
 namespace gransol::analysis {
@@ -27,7 +29,7 @@ struct SteadyMassFlow {
   int events = 0;          // outlet events in the window
 };
 
-// out_t, out_m: outlet event times (s, ascending) and masses (kg). in_t, in_cum: times (s) and the
+// out_t, out_m: outlet event times (s, any order) and masses (kg). in_t, in_cum: times (s) and the
 // cumulative inserted mass (kg) at those times. t_end: end of the run (s).
 // t_s is the start of the first bin after which (a) every bin stays within `band` of the mean rate
 // of the run's second half and (b) the linear trend of the rate over the rest of the run changes it
@@ -36,5 +38,10 @@ struct SteadyMassFlow {
 SteadyMassFlow steady_mass_flow(const std::vector<double>& out_t, const std::vector<double>& out_m,
                                 const std::vector<double>& in_t, const std::vector<double>& in_cum, double t_end,
                                 const SteadyCriteria& c = {});
+
+// The summary.json keys of a result, mass flows times `scale` (to the measured domain) in g and g/s:
+// mass_flow_scale, steady_found, t_steady_s (NaN when not steady), mass_flow_window_from_s,
+// mass_flow_g_per_s, beta0_g, mass_inflow_g_per_s, inlet_outlet_diff_pct.
+std::map<std::string, double> mass_flow_summary(const SteadyMassFlow& f, double scale);
 
 }  // namespace gransol::analysis

@@ -111,20 +111,13 @@ static int cmd_mass_flow(const std::string& dir, double scale, const analysis::S
     scale = 1;
     try { scale = load_case(dir + "/case.toml", {}).output.mass_flow_scale; } catch (const std::exception&) {}
   }
-  std::vector<size_t> order(out["t_s"].size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return out["t_s"][a] < out["t_s"][b]; });
-  std::vector<double> ot, om;
-  for (size_t i : order) { ot.push_back(out["t_s"][i]); om.push_back(out["mass_kg"][i]); }
   const double t_end = ts["t_s"].empty() ? 0 : ts["t_s"].back();
-  const auto f = analysis::steady_mass_flow(ot, om, ts["t_s"], ts["mass_in_kg"], t_end, crit);
+  const auto f = analysis::steady_mass_flow(out["t_s"], out["mass_kg"], ts["t_s"], ts["mass_in_kg"], t_end, crit);
   auto j = [](double x) { std::ostringstream o; if (std::isfinite(x)) o << std::setprecision(10) << x; else o << "null"; return o.str(); };
-  std::cout << "{\"dir\": \"" << dir << "\", \"t_end_s\": " << j(t_end) << ", \"mass_flow_scale\": " << j(scale)
-            << ", \"steady_bin_s\": " << j(crit.bin_s) << ", \"steady_band\": " << j(crit.band)
-            << ", \"steady_found\": " << (f.steady ? 1 : 0) << ", \"t_steady_s\": " << j(f.steady ? f.t_steady_s : NAN)
-            << ", \"mass_flow_window_from_s\": " << j(f.window_from_s) << ", \"mass_flow_g_per_s\": " << j(1e3 * scale * f.beta1_kg_s)
-            << ", \"beta0_g\": " << j(1e3 * scale * f.beta0_kg) << ", \"mass_inflow_g_per_s\": " << j(1e3 * scale * f.inflow_kg_s)
-            << ", \"inlet_outlet_diff_pct\": " << j(f.inlet_outlet_diff_pct) << ", \"events\": " << f.events << "}\n";
+  std::cout << "{\"dir\": \"" << dir << "\", \"t_end_s\": " << j(t_end) << ", \"steady_bin_s\": " << j(crit.bin_s)
+            << ", \"steady_band\": " << j(crit.band) << ", \"events\": " << f.events;
+  for (auto& [key, val] : analysis::mass_flow_summary(f, scale)) std::cout << ", \"" << key << "\": " << j(val);
+  std::cout << "}\n";
   return 0;
 }
 

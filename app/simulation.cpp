@@ -490,22 +490,9 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
     // Steady mass flow, Eq. 3.11 and Tables 3.9-3.10, scaled to the measured domain.
     std::vector<double> ot, om, it, im;
     for (auto& e : sys_->outlet_events) { ot.push_back(e.t); om.push_back(e.mass); }
-    std::vector<size_t> order(ot.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ot[a] < ot[b]; });
-    std::vector<double> ots, oms;
-    for (size_t i : order) { ots.push_back(ot[i]); oms.push_back(om[i]); }
     for (auto& row : timeseries) { it.push_back(row.at("t_s")); im.push_back(row.at("mass_in_kg")); }
-    const auto f = analysis::steady_mass_flow(ots, oms, it, im, sys_->time);
-    const double k = case_.output.mass_flow_scale;
-    s["mass_flow_scale"] = k;
-    s["steady_found"] = f.steady ? 1 : 0;
-    s["t_steady_s"] = f.steady ? f.t_steady_s : NAN;
-    s["mass_flow_g_per_s"] = 1e3 * k * f.beta1_kg_s;
-    s["beta0_g"] = 1e3 * k * f.beta0_kg;
-    s["mass_inflow_g_per_s"] = 1e3 * k * f.inflow_kg_s;
-    s["inlet_outlet_diff_pct"] = f.inlet_outlet_diff_pct;
-    s["mass_flow_window_from_s"] = f.window_from_s;
+    const auto f = analysis::steady_mass_flow(ot, om, it, im, sys_->time);
+    for (auto& [key, val] : analysis::mass_flow_summary(f, case_.output.mass_flow_scale)) s[key] = val;
   }
   if (module) module->add_summary(s);
   std::ostringstream js;

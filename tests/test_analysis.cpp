@@ -349,7 +349,6 @@ TEST_CASE("gap: design power with noisy signatures (Monte Carlo)", "[analysis][g
 // mass out after the ramp is R t - R/2, so beta_1 = R and beta_0 = -R/2; the inflow is R throughout.
 TEST_CASE("steady mass flow: t_s, the Eq. 3.11 trendline and the inlet-outlet difference on a ramp-then-plateau signal", "[analysis]") {
   const double R = 0.8e-3, m = 1e-7, t_end = 3.0;
-  auto rate = [&](double t) { return t < 1.0 ? R * t : R; };
   std::vector<double> ot, om, it, im;
   // Events where the cumulative mass crosses k m: cumulative M(t) = R t^2 / 2 (t < 1), R t - R / 2 after.
   for (long k = 1;; ++k) {
@@ -368,7 +367,6 @@ TEST_CASE("steady mass flow: t_s, the Eq. 3.11 trendline and the inlet-outlet di
   CHECK(f.beta1_kg_s == Approx(R).epsilon(0.01));
   CHECK(f.beta0_kg == Approx(-0.5 * R).epsilon(0.03));
   CHECK(std::fabs(f.inlet_outlet_diff_pct) < 1.0);
-  CHECK(rate(2.0) == R);
   // A rate that doubles over the run is not steady: the fit falls back to the final half.
   std::vector<double> ot2, om2;
   for (long k = 1;; ++k) {

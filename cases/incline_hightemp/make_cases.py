@@ -9,6 +9,7 @@ the alumina side wall B is at z = 0.0398 - W = -0.0002 m (W = 40.0 mm, Table 3.6
 planes bound the inlet channel x < L1 = 65.1 mm at z = 0.0144 m and at x = 0.046 m. The plane ends at
 x = L1 + L2 = 0.3114 m (Table 3.6, L_plane,total of Table 2.1), where the outlet removes particles.
 """
+import math
 import os
 
 T_C = [23, 200, 400, 600, 800]
@@ -59,7 +60,10 @@ def fidelity(name):
 # with that holdup, not with the first fill alone (which under-prices them about 9x).
 BETA0_G = {23: -18.9, 200: -13.3, 400: -14.9, 600: -22.1, 800: -30.4}
 RHO = 3270.0           # kg/m3, Carbobead CP (Table 2.6 / section 3.3)
-M_MEAN_KG = 1.053e-7   # number-mean particle mass of the Table 3.8 region 2/5 mix (381 um dominant)
+# Number-mean particle mass of the Table 3.8 region 2/5 mix (mass %: 274 um 2.1, 381 um 68.9, 471 um 29.0):
+# sum(w) / sum(w / m_i), m_i = RHO pi d_i^3 / 6.
+_MIX_2 = [(274e-6, 2.1), (381e-6, 68.9), (471e-6, 29.0)]
+M_MEAN_KG = sum(w for _, w in _MIX_2) / sum(w / (RHO * math.pi / 6 * d ** 3) for d, w in _MIX_2)
 
 
 def first_fill_mass_kg():
@@ -89,7 +93,7 @@ def write(fid, T):
     if fid == "full":
         n_hold = (first_fill_mass_kg() - BETA0_G[T] * 1e-3) / M_MEAN_KG
         lines += [f"particles_estimate = {n_hold:.0f}",
-                  f'particles_estimate_source = "first fill {first_fill_mass_kg() * 1e3:.2f} g minus Table 3.9 beta_0 = {BETA0_G[T]} g, over a mean particle mass of {M_MEAN_KG} kg"']
+                  f'particles_estimate_source = "first fill {first_fill_mass_kg() * 1e3:.2f} g minus Table 3.9 beta_0 = {BETA0_G[T]} g, over a mean particle mass of {M_MEAN_KG:.4g} kg"']
     lines += [
         "",
         "[output]",
