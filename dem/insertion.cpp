@@ -243,7 +243,57 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
   LocalGrid grid;
   double worst = INFINITY;
   int it = 0;
+  // Relaxation in rounds. The first gets half the sweeps; if it leaves spheres jammed (caged by
+  // particles already there, which do not move: in the Chapter 3 quick strip region 5 shares
+  // x = 49-50 mm with region 2's fill), each jammed sphere is placed afresh at the best of 64
+  // random spots and the next round, an eighth of the sweeps, relaxes again. A box that relaxes
+  // within the first round is packed exactly as with plain relaxation.
+  std::vector<double> ovmax(n, 0.0);
+  auto jam_levels = [&]() {  // per sphere: its worst overlap / radius with spheres, fixed ones and walls
+    grid.build(reg.lo - pad, reg.hi + pad, dmax, wrap, x);
+    for (size_t i = 0; i < n; ++i) {
+      ovmax[i] = 0;
+      grid.neighbours(x[i], [&](uint32_t j) {
+        if (j == i) return;
+        const double d = norm(min_image(x[i] - x[j]));
+        if (d < rad[i] + rad[j]) ovmax[i] = std::max(ovmax[i], (rad[i] + rad[j] - d) / std::min(rad[i], rad[j]));
+      });
+      fgrid.neighbours(x[i], [&](uint32_t j) {
+        const double d = norm(min_image(x[i] - fx[j]));
+        if (d < rad[i] + fr[j]) ovmax[i] = std::max(ovmax[i], (rad[i] + fr[j] - d) / std::min(rad[i], fr[j]));
+      });
+      ovmax[i] = std::max(ovmax[i], wall_overlap(x[i], rad[i], nullptr));
+    }
+  };
+  const int first_round = reg.period > 0 ? max_iter : max_iter / 2, later_round = std::max(1, max_iter / 8);
+  int round_end = first_round;
   for (; it < max_iter; ++it) {
+    if (it == round_end) {
+      jam_levels();
+      for (size_t i = 0; i < n; ++i) {
+        if (ovmax[i] < tol) continue;
+        Vec3 best = x[i];
+        double best_ov = INFINITY;
+        for (int k = 0; k < 64 && best_ov > 0; ++k) {
+          Vec3 c;
+          for (int d = 0; d < 3; ++d) c[d] = reg.lo[d] + U(rng) * L[d];
+          clamp_in(c, rad[i]);
+          double ov = rad[i] * wall_overlap(c, rad[i], nullptr);
+          fgrid.neighbours(c, [&](uint32_t j) {
+            const double d = norm(min_image(c - fx[j])), s2 = rad[i] + fr[j];
+            if (d < s2) ov += s2 - d;
+          });
+          grid.neighbours(c, [&](uint32_t j) {
+            if (j == i) return;
+            const double d = norm(min_image(c - x[j])), s2 = rad[i] + rad[j];
+            if (d < s2) ov += s2 - d;
+          });
+          if (ov < best_ov) { best_ov = ov; best = c; }
+        }
+        x[i] = best;
+      }
+      round_end += later_round;
+    }
     build_grid(grid, x);
     worst = 0;
     for (size_t i = 0; i < n; ++i) {
@@ -287,20 +337,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
     // one-off fill may do the same when only a few spheres stay jammed (between a wall and the
     // particles already there: the Chapter 3 region 5 under Plane A, once walls count), as long
     // as what is dropped is under 1% of the solid asked for; otherwise it is refused below.
-    std::vector<double> ovmax(n, 0.0);
-    grid.build(reg.lo - pad, reg.hi + pad, dmax, wrap, x);
-    for (size_t i = 0; i < n; ++i) {
-      grid.neighbours(x[i], [&](uint32_t j) {
-        if (j == i) return;
-        const double d = norm(min_image(x[i] - x[j]));
-        if (d < rad[i] + rad[j]) ovmax[i] = std::max(ovmax[i], (rad[i] + rad[j] - d) / std::min(rad[i], rad[j]));
-      });
-      fgrid.neighbours(x[i], [&](uint32_t j) {
-        const double d = norm(min_image(x[i] - fx[j]));
-        if (d < rad[i] + fr[j]) ovmax[i] = std::max(ovmax[i], (rad[i] + fr[j] - d) / std::min(rad[i], fr[j]));
-      });
-      ovmax[i] = std::max(ovmax[i], wall_overlap(x[i], rad[i], nullptr));
-    }
+    jam_levels();
     std::vector<Vec3> kx;
     std::vector<double> kr;
     double dropped = 0;

@@ -137,3 +137,48 @@ TEST_CASE("insertion keeps spheres out of the walls next to the region", "[inser
   INFO("particles " << sys.p.n_local << ", worst wall overlap / r " << worst);
   CHECK(worst < 2e-3);
 }
+
+TEST_CASE("a one-off fill next to an earlier fill keeps phi and clears every overlap", "[insertion]") {
+  // The Chapter 3 quick strip's region 5 (Table 3.7) shares x = 49-50 mm with region 2, filled
+  // first. Relaxation alone left up to 12 spheres caged between the fixed particles (overlaps of
+  // 42-67% of a radius after 4000 sweeps) for seeds 2 and 3, and the fill was refused for losing
+  // 1.1-1.3% of its solid (session 6); the ctests quick_strip_fills_for_seed_1..3 run that
+  // case. Here the layout in miniature (a 1.2 mm layer, region A at phi 0.5, then region B
+  // overlapping A's last millimetre), where the re-placement rounds run for most seeds: they
+  // must keep B's phi within 1% and leave no overlap above the tolerance, checked pair by pair.
+  Mat m;
+  SizeDistribution mix;  // Table 3.8, region 2
+  mix.kind = SizeDistribution::Kind::Discrete;
+  mix.diameters = {274e-6, 381e-6, 471e-6};
+  mix.mass_fractions = {0.021, 0.689, 0.290};
+  int jammed_first_round = 0;
+  for (int seed = 1; seed <= 6; ++seed) {
+    DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
+    SizeSampler sampler(mix);
+    std::mt19937_64 rng(seed);
+    InsertionRegion a = region_of(m, "A", 0.5, {0.0, 0.0, 0.0}, {0.002, 0.0012, 0.00318});
+    insert_region(sys, a, sampler, rng);
+    const size_t na = sys.p.n_local;
+    InsertionRegion b = region_of(m, "B", 0.5, {0.001, 0.0, 0.0}, {0.0161, 0.0012, 0.00318});
+    PackResult pr;
+    REQUIRE_NOTHROW(pr = pack_region(b, sampler, &sys, rng, 2e-3, 4000));
+    INFO("seed " << seed << ": " << pr.pos.size() << " spheres, phi " << pr.phi_achieved << ", sweeps " << pr.iterations);
+    if (pr.iterations > 2000) ++jammed_first_round;
+    CHECK(pr.phi_achieved > 0.99 * 0.5);
+    CHECK(pr.max_overlap_ratio < 2e-3);
+    double worst = 0;
+    for (size_t i = 0; i < pr.pos.size(); ++i) {
+      const double ri = 0.5 * pr.diameter[i];
+      for (size_t j = 0; j < na; ++j) {
+        const double d = norm(pr.pos[i] - sys.p.pos[j]), rj = sys.p.radius[j];
+        if (d < ri + rj) worst = std::max(worst, (ri + rj - d) / std::min(ri, rj));
+      }
+      for (size_t j = 0; j < i; ++j) {
+        const double rj = 0.5 * pr.diameter[j], d = norm(pr.pos[i] - pr.pos[j]);
+        if (d < ri + rj) worst = std::max(worst, (ri + rj - d) / std::min(ri, rj));
+      }
+    }
+    CHECK(worst < 2e-3);
+  }
+  WARN("seeds whose fill needed re-placement rounds: " << jammed_first_round << " of 6");
+}
