@@ -9,7 +9,9 @@
 namespace gransol::analysis {
 namespace fs = std::filesystem;
 
-RunData load_run(const std::string& dir) {
+RunData load_run(const std::string& dir) { return load_run(dir, {}, INFINITY); }
+
+RunData load_run(const std::string& dir, const std::vector<double>& times, double window_s) {
   RunData r;
   r.dir = dir;
   std::vector<std::string> files;
@@ -21,6 +23,8 @@ RunData load_run(const std::string& dir) {
     auto h = io::H5File::open_read(f);
     Snapshot s;
     s.t = h.read_attr_double("time_s");
+    if (!times.empty() && std::none_of(times.begin(), times.end(), [&](double t) { return std::fabs(s.t - t) <= window_s + 1e-9; }))
+      continue;
     s.pos = h.read_vec3("position");
     s.vel = h.read_vec3("velocity");
     s.radius = h.read_doubles("radius");
@@ -148,6 +152,23 @@ double model_value(const RunData& run, const Observation& o, const ObservableSet
     if (!std::isnan(v)) { sum += v; ++n; }
   }
   return n > 0 ? sum / n : NAN;
+}
+
+SurfaceProfile surface_velocity_profile(const RunData& run, double t, double x0, double x1, const ObservableSettings& st) {
+  SurfaceProfile p;
+  p.t = t;
+  for (auto& s : run.snaps)
+    if (std::fabs(s.t - t) <= st.window_s + 1e-9) p.snapshot_t.push_back(s.t);
+  const int n = int(std::floor((x1 - x0) / st.section_m + 1e-9));
+  for (int k = 0; k < n; ++k) {
+    Observation o;
+    o.observable = "surface_velocity";
+    o.t = t;
+    o.x = x0 + (k + 0.5) * st.section_m;
+    p.x.push_back(o.x);
+    p.v.push_back(model_value(run, o, st));
+  }
+  return p;
 }
 
 }  // namespace gransol::analysis

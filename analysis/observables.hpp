@@ -22,6 +22,10 @@ struct RunData {
   std::vector<OutletRecord> out;  // sorted by time
 };
 RunData load_run(const std::string& dir);
+// Only the snapshots whose time lies within +-window_s of one of `times` (s): a long run's
+// hundreds of snapshots need not all be in memory for a profile at three times.
+RunData load_run(const std::string& dir, const std::vector<double>& times, double window_s);
+
 
 struct ObservableSettings {
   double window_s = 0.0;         // half-width of the snapshot averaging window (s); 0: nearest snapshot
@@ -31,6 +35,16 @@ struct ObservableSettings {
   double subcell_m = 1e-3;       // sub-cell size for the free surface and the bed top
   double outlet_window_s = 0.02; // outlet_temperature: particles leaving in (t - this, t]
 };
+
+// Free-surface velocity along the plane (Figure 2.12's form): the surface_velocity observable in
+// consecutive sections of length section_m from x0 to x1 (m), at time t (s), averaged over the
+// snapshots within +-window_s (Appendix A.4 averages the model at t - dt, t and t + dt).
+struct SurfaceProfile {
+  double t = 0;
+  std::vector<double> snapshot_t;   // s, the snapshots averaged
+  std::vector<double> x, v;          // section centres (m) and mean speeds (m/s; NaN: empty)
+};
+SurfaceProfile surface_velocity_profile(const RunData& run, double t, double x0, double x1, const ObservableSettings& s);
 
 // The model's value of one observation. Returns NaN where the run has no particle there.
 double model_value(const RunData& run, const Observation& o, const ObservableSettings& s);

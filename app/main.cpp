@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include "analysis/mass_flow.hpp"
+#include "analysis/observables.hpp"
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -121,6 +122,30 @@ static int cmd_mass_flow(const std::string& dir, double scale, const analysis::S
   return 0;
 }
 
+// Figure 2.12's free-surface velocity along the plane at given times, as JSON.
+static int cmd_surface_velocity(const std::string& dir, const std::vector<double>& times, double x0, double x1,
+                                const analysis::ObservableSettings& st) {
+  if (!(x1 > x0) || !(st.section_m > 0)) throw std::invalid_argument("surface-velocity: need --to > --from and --section > 0");
+  const auto run = analysis::load_run(dir, times, st.window_s);
+  auto j = [](double x) { std::ostringstream o; if (std::isfinite(x)) o << std::setprecision(8) << x; else o << "null"; return o.str(); };
+  std::cout << "{\"dir\": \"" << dir << "\", \"section_m\": " << j(st.section_m) << ", \"window_s\": " << j(st.window_s)
+            << ", \"profiles\": [";
+  for (size_t k = 0; k < times.size(); ++k) {
+    const auto p = analysis::surface_velocity_profile(run, times[k], x0, x1, st);
+    if (p.snapshot_t.empty())
+      throw std::runtime_error(dir + ": no snapshot within " + j(st.window_s) + " s of t = " + j(times[k]) + " s");
+    std::cout << (k ? ", " : "") << "{\"t_s\": " << j(p.t) << ", \"snapshot_t_s\": [";
+    for (size_t i = 0; i < p.snapshot_t.size(); ++i) std::cout << (i ? ", " : "") << j(p.snapshot_t[i]);
+    std::cout << "], \"x_m\": [";
+    for (size_t i = 0; i < p.x.size(); ++i) std::cout << (i ? ", " : "") << j(p.x[i]);
+    std::cout << "], \"v_m_s\": [";
+    for (size_t i = 0; i < p.v.size(); ++i) std::cout << (i ? ", " : "") << j(p.v[i]);
+    std::cout << "]}";
+  }
+  std::cout << "]}\n";
+  return 0;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"gransol: DEM granular flow coupled to per-particle heat transfer"};
   app.require_subcommand(1);
@@ -184,6 +209,19 @@ int main(int argc, char** argv) {
   mflow->add_option("--band", mflow_crit.band, "steady test: every later bin within this fraction of the final-half mean (default 0.15)");
   mflow->add_option("--trend", mflow_crit.trend, "steady test: largest linear trend of the rate over the rest of the run (default 0.05)");
 
+  auto* sprof = app.add_subcommand("surface-velocity", "free-surface velocity along the plane in sections at given times (Figure 2.12) as JSON");
+  std::string sprof_dir;
+  std::vector<double> sprof_times;
+  double sprof_x0 = 0.180, sprof_x1 = 0.280;
+  analysis::ObservableSettings sprof_st;
+  sprof_st.window_s = 0.011;
+  sprof->add_option("dir", sprof_dir)->required();
+  sprof->add_option("--times", sprof_times, "times, s (Figure 2.12: 2.38 2.75 5)")->required();
+  sprof->add_option("--from", sprof_x0, "first section's start along x, m (default 0.180)");
+  sprof->add_option("--to", sprof_x1, "last section's end along x, m (default 0.280)");
+  sprof->add_option("--section", sprof_st.section_m, "section length, m (default 0.005, Appendix A.4)");
+  sprof->add_option("--window", sprof_st.window_s, "average the snapshots within +- this of each time, s (default 0.011: t - dt, t, t + dt at 0.01 s snapshots)");
+
   auto* diag = app.add_subcommand("diagnose", "locate a model-measurement gap and rank the unmodelled effects that explain it");
   std::string dspec, dout, dobs, dshard;
   int djobs = 2;
@@ -227,6 +265,7 @@ int main(int argc, char** argv) {
       if (dspec.empty() || dout.empty()) { std::cerr << "gransol diagnose: SPEC and --out are required\n"; return 2; }
       return cmd_diagnose(dspec, dout, dobs, djobs, dshard);
     }
+    if (*sprof) return cmd_surface_velocity(sprof_dir, sprof_times, sprof_x0, sprof_x1, sprof_st);
     if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale, mflow_crit, mflow_until);
     if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads);
     if (*mlist) return cmd_materials_list();

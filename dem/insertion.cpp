@@ -24,9 +24,13 @@ double SizeSampler::draw(std::mt19937_64& rng) {
     case SizeDistribution::Kind::Mono: return dist_.diameters[0];
     case SizeDistribution::Kind::Lognormal: {
       std::normal_distribution<double> nd(dist_.ln_mean, dist_.ln_sigma);
+      // Truncated at max_diameter() (at most exp(ln_mean + 4 ln_sigma) units, 735 um for Table
+      // 2.4's d_eff; 3e-5 of the untruncated draws lie above): the packer's cell size and the
+      // Verlet list's largest radius both take it as the largest sphere there is.
+      const double d_hi = dist_.max_diameter();
       for (int t = 0; t < 1000; ++t) {
         const double d = dist_.unit * std::exp(nd(rng));
-        if (d >= dist_.d_min && d <= dist_.d_max) return d;
+        if (d >= dist_.d_min && d <= d_hi) return d;
       }
       throw std::runtime_error("lognormal truncation leaves no probability mass");
     }

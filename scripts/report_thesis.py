@@ -17,10 +17,12 @@ ap.add_argument("root", nargs="?", default="runs")
 ap.add_argument("out", nargs="?", default="docs/report")
 ap.add_argument("--roi", type=float, nargs=2, default=[0.100, 0.150], help="region of interest in x, m")
 ap.add_argument("--from", dest="t0", type=float, default=0.15, help="start of the averaging window, s")
-ap.add_argument("--incline", help="directory of Chapter 3 quick runs named <T>C_* (e.g. /work/runs/incq)")
+ap.add_argument("--incline", help="directory of Chapter 3 quick runs named <T>C_P<period>[_s<seed>] (e.g. /work/runs/incq)")
 ap.add_argument("--incline-scale", type=float, default=0, help="mass-flow scale if the runs' case.toml lacks output.mass_flow_scale")
 ap.add_argument("--incline-until", type=float, default=0, help="compare the incline runs as if each ended at this time, s")
 ap.add_argument("--incline-bin", type=float, default=0.04, help="steady test's bin width for the incline runs, s")
+ap.add_argument("--incline-period", default="0.03", help="insertion period of the runs to collect, as in their names <T>C_P<period>[_s<seed>]")
+ap.add_argument("--hopper", help="directory of Chapter 2 hopper runs named *cdt* and *epsd2* (cases/hopper)")
 ap.add_argument("--gransol", default="build/gransol")
 args = ap.parse_args()
 ROOT, OUT = args.root, args.out
@@ -82,66 +84,153 @@ lines += ["## Tables 3.9 and 3.10, Figure 3.7 (high-temperature incline, quick s
 TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.88, -22.1), 800: (3.94, -30.4)}
 TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}
 EXPERIMENT_G_S = 12.7
-inc = {}
+KEYS = ("mass_flow_g_per_s", "mass_inflow_g_per_s", "t_steady_s", "inlet_outlet_diff_pct")
+inc = {}  # T -> {"runs": [mass-flow JSON per seed], "<key>": [mean, sd, n] over the seeds that have it}
 if args.incline:
     import subprocess
     for T in TABLE_3_9:
-        ds = sorted(glob.glob(os.path.join(args.incline, f"{T}C_*")))
+        # one directory per seed: <T>C_P<period> (seed 1) and <T>C_P<period>_s<seed>
+        base = os.path.join(args.incline, f"{T}C_P{args.incline_period}")
+        ds = sorted([base] + glob.glob(base + "_s*"))
         ds = [d for d in ds if os.path.exists(os.path.join(d, "mass_out.csv")) and os.path.exists(os.path.join(d, "timeseries.csv"))]
-        if ds:
-            js = subprocess.run([args.gransol, "mass-flow", ds[0], "--bin", str(args.incline_bin)]
+        runs = []
+        for d in ds:
+            js = subprocess.run([args.gransol, "mass-flow", d, "--bin", str(args.incline_bin)]
                                 + (["--scale", str(args.incline_scale)] if args.incline_scale else [])
                                 + (["--until", str(args.incline_until)] if args.incline_until else []),
                                 capture_output=True, text=True, check=True).stdout
-            inc[T] = json.loads(js)
+            r = json.loads(js)
+            r["seed"] = int(d.rsplit("_s", 1)[1]) if d != base else 1
+            runs.append(r)
+        if runs:
+            inc[T] = {"runs": runs}
+            for k in KEYS:
+                v = np.array([r[k] for r in runs if r.get(k) is not None], dtype=float)
+                inc[T][k] = [float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else None, int(len(v))] if len(v) else None
+
+
+def pm(st, fmt="{:.2f}"):
+    """mean +- sd (n seeds), or the single value"""
+    if st is None:
+        return "-"
+    m, sd, n = st
+    return (fmt.format(m) + (f" +- {fmt.format(sd)}" if sd is not None else "") + f" ({n})")
+
+
 if inc:
-    r23 = inc.get(23, {}).get("mass_flow_g_per_s")
-    lines += [f"Runs: `{args.incline}` (one seed each; mass flows scaled to the full 50.8 mm inlet width by "
-              f"{next(iter(inc.values()))['mass_flow_scale']:g}, the factor b_in / strip width). Thesis model rows are its half-width "
-              "Table 3.9 values times 2 (section 3.4). Steady onset and trendline from `gransol mass-flow DIR` (analysis/mass_flow.hpp).", "",
-              "| T, C | thesis 2 beta_1, g/s | thesis change | gransol mass flow, g/s | gransol change | gransol inflow, g/s | thesis t_s, s | gransol t_s, s | thesis dm/m_in | gransol dm/m_in | run end, s |",
+    nseeds = {T: len(v["runs"]) for T, v in inc.items()}
+    lines += [f"Runs: `{args.incline}`, insertion period {args.incline_period} s; seeds per temperature: "
+              + ", ".join(f"{T} C: {n}" for T, n in nseeds.items())
+              + f". Mass flows scaled to the full 50.8 mm inlet width by {inc[next(iter(inc))]['runs'][0]['mass_flow_scale']:g}, "
+              "the factor b_in / strip width. Thesis model rows are its half-width Table 3.9 values times 2 (section 3.4). Steady onset "
+              "and trendline from `gransol mass-flow DIR` (analysis/mass_flow.hpp); each run's last half (or its window from t_s) up to "
+              f"{args.incline_until or 'its end'} s. Cells give mean +- sd over the seeds (number of seeds with that value); "
+              "the change against 23 C gives +- its standard error from both temperatures' seed spreads.", "",
+              "| T, C | thesis 2 beta_1, g/s | thesis change | gransol mass flow, g/s | gransol change | gransol inflow, g/s | thesis t_s, s | gransol t_s, s (steady runs) | thesis dm/m_in | gransol dm/m_in | run ends, s |",
               "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     b23 = TABLE_3_9[23][0]
+    r23 = inc.get(23, {}).get("mass_flow_g_per_s")
     for T, (b1, b0) in TABLE_3_9.items():
         ts_th, dm_th = TABLE_3_10[T]
         if T in inc:
             r = inc[T]
             mf = r["mass_flow_g_per_s"]
-            ch = f"{100 * (mf - r23) / r23:+.1f}%" if r23 and T != 23 else "-"
-            ts = f"{r['t_steady_s']:.2f}" if r["t_steady_s"] is not None else "not steady"
-            dm = f"{r['inlet_outlet_diff_pct']:+.1f}%" if r["inlet_outlet_diff_pct"] is not None else "-"
-            lines.append(f"| {T} | {2 * b1:.2f} | {100 * (b1 - b23) / b23:+.1f}% | {mf:.2f} | {ch} | {r['mass_inflow_g_per_s']:.2f} | {ts_th} | {ts} | {dm_th:+.1f}% | {dm} | {r['t_end_s']:.2f} |")
+            ch = "-"
+            if r23 and T != 23:
+                c = 100 * (mf[0] - r23[0]) / r23[0]
+                se2 = 0.0
+                if mf[1] is not None: se2 += (mf[1] / r23[0]) ** 2 / mf[2]
+                if r23[1] is not None: se2 += (mf[0] * r23[1] / r23[0] ** 2) ** 2 / r23[2]
+                ch = f"{c:+.1f}%" + (f" +- {100 * se2 ** 0.5:.1f}" if se2 > 0 else "")
+                r["change_vs_23C_pct"] = [c, 100 * se2 ** 0.5 if se2 > 0 else None]
+            ends = "/".join(f"{x['t_end_s']:.1f}" for x in r["runs"])
+            lines.append(f"| {T} | {2 * b1:.2f} | {100 * (b1 - b23) / b23:+.1f}% | {pm(mf)} | {ch} | {pm(r['mass_inflow_g_per_s'])} | {ts_th} | "
+                         f"{pm(r['t_steady_s'])} | {dm_th:+.1f}% | {pm(r['inlet_outlet_diff_pct'], '{:+.1f}%')} | {ends} |")
         else:
             lines.append(f"| {T} | {2 * b1:.2f} | {100 * (b1 - b23) / b23:+.1f}% | not run | | | {ts_th} | | {dm_th:+.1f}% | | |")
-    if 23 in inc:
-        lines += ["", f"Experiment (Table 3.9): {EXPERIMENT_G_S} g/s. The 23 C quick run gives {r23:.2f} g/s "
-                  f"({100 * (r23 - EXPERIMENT_G_S) / EXPERIMENT_G_S:+.1f}%); the insertion period of regions 1-3 was chosen for it "
+    lines += ["", "Per seed (mass flow g/s, t_s s or 'not steady'): " + "; ".join(
+        f"{T} C: " + ", ".join(f"s{x['seed']} {x['mass_flow_g_per_s']:.2f}/{x['t_steady_s'] if x['t_steady_s'] is not None else 'not steady'}"
+                               for x in v["runs"]) for T, v in inc.items())]
+    if r23:
+        lines += ["", f"Experiment (Table 3.9): {EXPERIMENT_G_S} g/s. The 23 C quick runs give {pm(r23)} g/s "
+                  f"({100 * (r23[0] - EXPERIMENT_G_S) / EXPERIMENT_G_S:+.1f}%); the insertion period of regions 1-3 was chosen on seed 1 "
                   "(docs/cases/incline_hightemp.md)."]
-    # Figure 3.7: mass out against time, every temperature, full width.
+    # Figure 3.7: mass out against time, every temperature and seed, full width.
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import csv
     fig, ax = plt.subplots(figsize=(5, 4))
-    for T in inc:
-        d = inc[T]["dir"]
-        import csv
-        rows = list(csv.DictReader(open(os.path.join(d, "mass_out.csv"))))
-        t = np.array(sorted(float(r["t_s"]) for r in rows))
-        m = np.cumsum([float(r["mass_kg"]) for r in sorted(rows, key=lambda r: float(r["t_s"]))]) * 1e3 * inc[T]["mass_flow_scale"]
-        ax.plot(t, m, label=f"{T} C")
+    for ci, T in enumerate(inc):
+        for si, x in enumerate(inc[T]["runs"]):
+            rows = sorted(csv.DictReader(open(os.path.join(x["dir"], "mass_out.csv"))), key=lambda r: float(r["t_s"]))
+            t = np.array([float(r["t_s"]) for r in rows])
+            m = np.cumsum([float(r["mass_kg"]) for r in rows]) * 1e3 * x["mass_flow_scale"]
+            keep = t <= (args.incline_until or np.inf)
+            ax.plot(t[keep], m[keep], color=f"C{ci}", lw=1.2 if si == 0 else 0.7, label=f"{T} C" if si == 0 else None)
     ax.set_xlabel("t, s"); ax.set_ylabel("mass out (full width), g"); ax.legend()
     fig.tight_layout(); fig.savefig(os.path.join(OUT, "figure3_7_mass_out_quick.png"), dpi=120)
-    lines += ["", "![Figure 3.7 form: mass out against time](figure3_7_mass_out_quick.png)", "",
+    lines += ["", "![Figure 3.7 form: mass out against time, one line per seed](figure3_7_mass_out_quick.png)", "",
               "beta_0 is not compared: the quick plane is 80 mm long against the thesis's 246.3 mm, and the plane's holdup "
               "(which sets beta_0) scales with its length. Maps (Figures 3.8-3.12): `gransol plot DIR` per run; the strip is "
               "3.175 mm wide, under one 3.7 mm cell, so they are profiles along x.", ""]
     json.dump(inc, open(os.path.join(OUT, "incline_quick.json"), "w"), indent=1)
 else:
-    lines += ["Not run: pass `--incline DIR` with runs named `<T>C_*` (see docs/cases/incline_hightemp.md).", ""]
-lines += [
-          "## Figure 2.12 (hopper, CDT against EPSD2)", "", ("Not built yet. The wall code reads STL meshes and the lognormal sizes of Table 2.4, but the hopper's "
-           "shape is in Figure 2.5, which the text lacks; Table 2.1's dimensions alone leave it open. Cost at real "
-           "stiffness: 187,890 particles x 5 s / 2e-8 s = 4.7e13 particle-steps, about 1,700 core-hours at 7.65e6/s."), ""]
+    lines += ["Not run: pass `--incline DIR` with runs named `<T>C_P<period>[_s<seed>]` (see docs/cases/incline_hightemp.md).", ""]
+lines += ["## Figure 2.12 (hopper, CDT against EPSD2)", ""]
+# The hopper's shape is assumed (Figure 2.5 is not in the text): docs/cases/hopper.md.
+FIG_2_12_TIMES = (2.38, 2.75, 5.0)
+PIV_95 = 0.0215  # m/s, the PIV 95% interval (section 2.4.4; cases/diagnosis/examples/figure2_12_piv_template.csv)
+hop = {}
+if args.hopper:
+    import subprocess
+    for model in ("cdt", "epsd2"):
+        ds = sorted(glob.glob(os.path.join(args.hopper, f"*{model}*")))
+        ds = [d for d in ds if os.path.isdir(os.path.join(d, "snapshots"))]
+        if not ds:
+            continue
+        r = subprocess.run([args.gransol, "surface-velocity", ds[0], "--times", *map(str, FIG_2_12_TIMES)],
+                           capture_output=True, text=True)
+        if r.returncode == 0:
+            hop[model] = json.loads(r.stdout)
+        else:
+            lines += [f"{model.upper()} run `{ds[0]}`: {r.stderr.strip()}", ""]
+if hop:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axs = plt.subplots(1, 3, figsize=(11, 3.4), sharey=True)
+    for ax, t in zip(axs, FIG_2_12_TIMES):
+        for model, js in hop.items():
+            pr = [p for p in js["profiles"] if abs(p["t_s"] - t) < 1e-9][0]
+            x = 1e3 * np.array(pr["x_m"]); v = np.array([np.nan if q is None else q for q in pr["v_m_s"]])
+            ax.errorbar(x, v, yerr=PIV_95 if model == "cdt" else None, label=model.upper(), marker="o", ms=3, lw=1)
+        ax.set_title(f"t = {t} s"); ax.set_xlabel("L_p, mm")
+    axs[0].set_ylabel("free-surface velocity, m/s"); axs[0].legend()
+    fig.tight_layout(); fig.savefig(os.path.join(OUT, "figure2_12_surface_velocity_quick.png"), dpi=120)
+    lines += [f"Runs: `{args.hopper}` (one seed each). Free-surface velocity in 5 mm sections, snapshots within +-0.011 s "
+              "(`gransol surface-velocity`); bars on CDT: the PIV 95% interval +-0.0215 m/s for scale (the measured values "
+              "are not in the text).", "", "| t, s | CDT mean over L_p, m/s | EPSD2 mean over L_p, m/s | EPSD2 - CDT |", "| --- | --- | --- | --- |"]
+    for t in FIG_2_12_TIMES:
+        row = []
+        for model in ("cdt", "epsd2"):
+            if model in hop:
+                pr = [p for p in hop[model]["profiles"] if abs(p["t_s"] - t) < 1e-9][0]
+                v = [q for q in pr["v_m_s"] if q is not None]
+                row.append(float(np.mean(v)) if v else None)
+            else:
+                row.append(None)
+        f = lambda q: f"{q:.3f}" if q is not None else "-"
+        d = f"{row[1] - row[0]:+.3f}" if None not in row else "-"
+        lines.append(f"| {t} | {f(row[0])} | {f(row[1])} | {d} |")
+    lines += ["", "![Figure 2.12 form](figure2_12_surface_velocity_quick.png)", ""]
+    json.dump(hop, open(os.path.join(OUT, "hopper_quick.json"), "w"), indent=1)
+else:
+    lines += [("Built (`cases/hopper`, docs/cases/hopper.md), not run. The hopper's shape is in Figure 2.5, which the "
+               "text lacks: the cases assume one from Table 2.1's dimensions and say which. Cost from `gransol info`: "
+               "full (the thesis's 8 mm strip, 187,890 particles, real E, 5 s at dt 1.5e-8 s) 6.3e13 particle-steps, "
+               "about 2,270 core-hours per model; quick (2 mm strip, E / 1e4) 1.6e11, about 5.7 core-hours per model. "
+               "Pass `--hopper DIR` with runs named `*cdt*` and `*epsd2*`."), ""]
 open(os.path.join(OUT, "thesis_report.md"), "w").write("\n".join(lines) + "\n")
 json.dump({k: v[0] for k, v in res.items()}, open(os.path.join(OUT, "sensitivity_quick.json"), "w"), indent=1)
 print("\n".join(lines))

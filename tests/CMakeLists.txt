@@ -52,6 +52,12 @@ add_test(NAME chapter3_full_geometry_first_500_steps
   COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/incline_hightemp/full_23C.toml --out ${CMAKE_BINARY_DIR}/ch3_full_first_steps
           --overwrite --quiet --set run.duration_s=1e-5 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
 set_tests_properties(chapter3_full_geometry_first_500_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300)
+# The Chapter 2 hopper (cases/hopper, an assumed shape: docs/cases/hopper.md): the quick strip's
+# fill of about 47,000 Table 2.4 spheres at phi 0.5 and 200 steps of its release.
+add_test(NAME hopper_quick_fill_and_first_200_steps
+  COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/hopper/quick_cdt.toml --out ${CMAKE_BINARY_DIR}/hopper_quick_first_steps
+          --overwrite --quiet --set run.duration_s=3e-4 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
+set_tests_properties(hopper_quick_fill_and_first_200_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 600)
 # The Chapter 3 quick strip's one-off fills (Table 3.7 regions 4-6) for three seeds. Before
 # session 6, seeds 2 and 3 were refused: region 5 left spheres caged against region 2's fill.
 foreach(seed 1 2 3)

@@ -90,6 +90,45 @@ TEST_CASE("observables: mass out, outlet temperature and section values of a han
   CHECK(std::isnan(val("surface_velocity", 0.1, 0.027)));          // no particle there
 }
 
+TEST_CASE("observables: the free-surface velocity profile of Figure 2.12 over a hand-built bed", "[analysis][observables]") {
+  // A two-layer bed along x in [0, 30) mm: top-layer speed 1 + 10 x (m/s, x in m), bottom layer
+  // at rest (not surface: it lies 2r under the top). Snapshots at 0.99, 1.00 and 1.01 s move at
+  // 0.9, 1.0 and 1.1 times that; one at 1.05 s at 5 times. Averaged over +-0.011 s (t - dt, t,
+  // t + dt, Appendix A.4) a 5 mm section's mean is the top speed at its particles' mean x.
+  const double R = 2e-4, m = 1e-7;
+  RunData r;
+  std::vector<double> xs;
+  for (double x = 0.00025; x < 0.030; x += 0.0005) xs.push_back(x);
+  for (double t : {0.99, 1.00, 1.01, 1.05}) {
+    const double f = t == 1.05 ? 5.0 : 1.0 + (t - 1.0) * 10.0;
+    Snapshot s;
+    s.t = t;
+    for (double x : xs) {
+      for (int layer = 0; layer < 2; ++layer) {
+        s.pos.push_back({x, 0.0005, R * (1 + 2 * layer)});
+        s.vel.push_back({layer ? f * (1 + 10 * x) : 0.0, 0, 0});
+        s.radius.push_back(R); s.mass.push_back(m); s.T.push_back(300); s.q_wall.push_back(0);
+      }
+    }
+    r.snaps.push_back(s);
+  }
+  ObservableSettings st;
+  st.window_s = 0.011;
+  const SurfaceProfile p = surface_velocity_profile(r, 1.0, 0.005, 0.030, st);
+  REQUIRE(p.snapshot_t.size() == 3);  // 1.05 s is outside the window
+  REQUIRE(p.x.size() == 5);
+  for (size_t k = 0; k < p.x.size(); ++k) {
+    double xm = 0; int n = 0;
+    for (double x : xs) if (x >= p.x[k] - 0.0025 && x < p.x[k] + 0.0025) { xm += x; ++n; }
+    xm /= n;
+    INFO("section at " << p.x[k]);
+    CHECK(p.x[k] == Approx(0.0075 + 0.005 * k));
+    CHECK(p.v[k] == Approx(1 + 10 * xm).epsilon(1e-9));  // (0.9 + 1.0 + 1.1) / 3 = 1
+  }
+  st.window_s = 0;  // the nearest snapshot alone
+  CHECK(surface_velocity_profile(r, 1.04, 0.005, 0.010, st).v[0] == Approx(5 * (1 + 10 * 0.0075)));
+}
+
 namespace {
 // A planted gap: 60 points, signature A scales linearly with strength, B and C unrelated.
 struct Planted {

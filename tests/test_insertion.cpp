@@ -92,6 +92,12 @@ TEST_CASE("lognormal d_eff of Table 2.4 has the expected mean", "[insertion]") {
   for (int i = 0; i < n; ++i) sum += s.draw(rng);
   // Eq. 2.18: E(d) = exp(phi + omega^2/2) um = 424.0 um
   CHECK(sum / n == Approx(std::exp(6.04 + 0.5 * 0.14 * 0.14) * 1e-6).epsilon(0.005));
+  // Truncated at exp(phi + 4 omega) = 735 um, the largest sphere the packer and the Verlet list
+  // expect: of 2e5 untruncated draws about 6 would lie above it.
+  double dmax = 0;
+  for (int i = 0; i < 200000; ++i) dmax = std::max(dmax, s.draw(rng));
+  CHECK(dmax <= d.max_diameter());
+  CHECK(d.max_diameter() == Approx(std::exp(6.04 + 4 * 0.14) * 1e-6));
 }
 
 TEST_CASE("top-up insertion adds particles only where the region is below phi", "[insertion]") {
