@@ -38,9 +38,8 @@ INSERT_PERIOD_S = 0.03
 # Width of the quick form's periodic strip across the inlet (m): an eighth of the half-width inlet
 # w = 25.4 mm (Table 3.6), about 7.5 diameters of the 381-471 um sizes (Table 3.8).
 STRIP_W = 0.003175
-# Full-width inlet b_in = 50.8 mm (Table 2.1): the strip's mass flow times STRIP_SCALE is the
-# full-width figure compared with Table 3.9's 12.7 g/s (experiment) and 2 x beta_1 (model).
-STRIP_SCALE = 0.0508 / STRIP_W
+# Full-width inlet b_in = 50.8 mm (Table 2.1): the strip's mass flow times b_in / strip width is
+# the full-width figure compared with Table 3.9's 12.7 g/s (experiment) and 2 x beta_1 (model).
 
 
 def fidelity(name):
@@ -51,7 +50,13 @@ def fidelity(name):
     # A, no lateral spreading beyond L1), E / 1e4, the first 80 mm of the plane, 3 s. E / 1e5 was
     # tried first: overlaps reached 5.3% of a radius at 0.67 s and the run stopped. The reductions
     # are listed in docs/cases/incline_hightemp.md.
-    return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True,
+    if name == "check_wide":
+        # The quick form's check against a less-reduced run (issue 5): the strip twice as wide
+        # (6.35 mm, about 15 diameters), everything else as quick. Written for 23 C and 800 C, where
+        # the quick strip nearly arrests.
+        return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=2 * STRIP_W,
+                    note=f"periodic strip {2 * STRIP_W * 1e3:.3f} mm wide (twice the quick strip), E/1e4, first 80 mm of the plane, 3 s")
+    return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=STRIP_W,
                 note=f"periodic strip {STRIP_W * 1e3:.3f} mm wide across the inlet, E/1e4, first 80 mm of the plane, 3 s")
 
 
@@ -87,9 +92,11 @@ def write(fid, T):
         f"dt_s = {f['dt']}",
         "seed = 1",
     ]
-    if fid == "quick":
-        lines += ["particles_estimate = 10500",
-                  'particles_estimate_source = "measured: the 23 C quick run held 10,400-10,700 particles from 1.5 s on (session 5)"']
+    if f["strip"]:
+        k = f["strip_w"] / STRIP_W
+        lines += [f"particles_estimate = {10500 * k:.0f}",
+                  'particles_estimate_source = "measured: the 23 C quick run held 10,400-10,700 particles from 1.5 s on (session 5)'
+                  + (f', times the width ratio {k:g}"' if k != 1 else '"')]
     if fid == "full":
         n_hold = (first_fill_mass_kg() - BETA0_G[T] * 1e-3) / M_MEAN_KG
         lines += [f"particles_estimate = {n_hold:.0f}",
@@ -100,7 +107,7 @@ def write(fid, T):
         "timeseries_interval_s = 0.01",
         "snapshot_interval_s = 0.5",
         "checkpoint_interval_s = 0.5",
-        f"mass_flow_scale = {(STRIP_SCALE if f['strip'] else 2.0):.4f}   # to the full width: "
+        f"mass_flow_scale = {(0.0508 / f['strip_w'] if f['strip'] else 2.0):.4f}   # to the full width: "
         + ("b_in / strip width (Table 2.1)" if f["strip"] else "x2 for the symmetry plane, as section 3.4 did"),
         "",
         "[materials]",
@@ -113,7 +120,7 @@ def write(fid, T):
         "",
         "[domain]",
     ]
-    z0, z1 = (0.0144, 0.0144 + STRIP_W) if f["strip"] else (-0.0002, 0.0398)
+    z0, z1 = (0.0144, 0.0144 + f["strip_w"]) if f["strip"] else (-0.0002, 0.0398)
     if f["strip"]:
         lines += [f"lo_m = [0.040, {y0 - 0.002}, {z0}]",
                   f"hi_m = [{x_end + 0.01:.4f}, 0.080, {z1:.5f}]",
@@ -208,3 +215,5 @@ def write(fid, T):
 for fid in ("full", "quick"):
     for T in T_C:
         write(fid, T)
+for T in (23, 800):
+    write("check_wide", T)
