@@ -60,26 +60,27 @@ namespace {
 // Per-snapshot value of a section observable; NaN when the section is empty.
 double section_value(const Snapshot& s, const Observation& o, const ObservableSettings& st) {
   const double x0 = o.x - 0.5 * st.section_m, x1 = o.x + 0.5 * st.section_m;
+  const int up = st.up_axis, ac = 3 - st.up_axis;  // the plane normal and the across-plane axis (x runs down the slope)
   std::vector<size_t> in;
   for (size_t i = 0; i < s.pos.size(); ++i) {
     const auto& p = s.pos[i];
     if (p.x < x0 || p.x >= x1) continue;
-    if (!std::isnan(o.y) && std::fabs(p.y - o.y) > st.y_band_m) continue;
+    if (!std::isnan(o.y) && std::fabs(p[ac] - o.y) > st.y_band_m) continue;
     in.push_back(i);
   }
   if (in.empty()) return NAN;
   // Sub-cells of the section (x, y) for the bed top and the free surface.
   std::map<std::pair<long, long>, double> top;
   auto key = [&](size_t i) {
-    return std::make_pair(long(std::floor(s.pos[i].x / st.subcell_m)), long(std::floor(s.pos[i].y / st.subcell_m)));
+    return std::make_pair(long(std::floor(s.pos[i].x / st.subcell_m)), long(std::floor(s.pos[i][ac] / st.subcell_m)));
   };
   for (size_t i : in) {
     double& h = top[key(i)];
-    h = std::max(h, s.pos[i].z + s.radius[i]);
+    h = std::max(h, s.pos[i][up] + s.radius[i]);
   }
   // Free surface: tops within one diameter of the sub-cell's top (strictly: the layer below a
   // particle resting on another is not surface).
-  auto surface = [&](size_t i) { return s.pos[i].z + s.radius[i] > top[key(i)] - 2 * s.radius[i]; };
+  auto surface = [&](size_t i) { return s.pos[i][up] + s.radius[i] > top[key(i)] - 2 * s.radius[i]; };
   const std::string& ob = o.observable;
   double sum = 0, w = 0;
   if (ob == "surface_velocity" || ob == "surface_temperature") {
@@ -93,7 +94,7 @@ double section_value(const Snapshot& s, const Observation& o, const ObservableSe
   }
   if (ob == "temperature") {
     for (size_t i : in)
-      if (std::isnan(o.z) || std::fabs(s.pos[i].z - o.z) <= st.z_band_m) { sum += s.T[i]; w += 1; }
+      if (std::isnan(o.z) || std::fabs(s.pos[i][up] - o.z) <= st.z_band_m) { sum += s.T[i]; w += 1; }
     return w > 0 ? sum / w : NAN;
   }
   double hmean = 0;

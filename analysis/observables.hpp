@@ -1,7 +1,7 @@
 #pragma once
 // The observables of observations.hpp computed from a run directory (snapshots/*.h5 and
 // mass_out.csv), in the plane frame the cases use (x down the slope, z normal to the plane at
-// z = 0). Each observation averages the snapshots within +-window_s of its time.
+// z = 0, or y normal with ObservableSettings::up_axis = 1 as in the Chapter 3 cases). Each observation averages the snapshots within +-window_s of its time.
 #include "observations.hpp"
 #include "dem/vec3.hpp"
 #include <string>
@@ -34,6 +34,10 @@ struct ObservableSettings {
   double z_band_m = 0.25e-3;     // half-width of the layer when z is given (temperature)
   double subcell_m = 1e-3;       // sub-cell size for the free surface and the bed top
   double outlet_window_s = 0.02; // outlet_temperature: particles leaving in (t - this, t]
+  // The plane normal: 2 (z, the frame of incline_deg cases, the default) or 1 (y, the Chapter 3
+  // cases). The other of y and z runs across the plane; an observation's y is always the
+  // across coordinate and its z the height, whichever axes they are.
+  int up_axis = 2;
 };
 
 // Free-surface velocity along the plane (Figure 2.12's form): the surface_velocity observable in

@@ -220,6 +220,9 @@ int main(int argc, char** argv) {
   sprof->add_option("--from", sprof_x0, "first section's start along x, m (default 0.180)");
   sprof->add_option("--to", sprof_x1, "last section's end along x, m (default 0.280)");
   sprof->add_option("--section", sprof_st.section_m, "section length, m (default 0.005, Appendix A.4)");
+  std::string sprof_up = "z";
+  sprof->add_option("--up", sprof_up, "the plane normal: z (incline_deg cases, cases/hopper; default) or y (the Chapter 3 cases)")
+      ->check(CLI::IsMember({"y", "z"}));
   sprof->add_option("--window", sprof_st.window_s, "average the snapshots within +- this of each time, s (default 0.011: t - dt, t, t + dt at 0.01 s snapshots)");
 
   auto* diag = app.add_subcommand("diagnose", "locate a model-measurement gap and rank the unmodelled effects that explain it");
@@ -265,6 +268,7 @@ int main(int argc, char** argv) {
       if (dspec.empty() || dout.empty()) { std::cerr << "gransol diagnose: SPEC and --out are required\n"; return 2; }
       return cmd_diagnose(dspec, dout, dobs, djobs, dshard);
     }
+    if (*sprof) sprof_st.up_axis = sprof_up == "y" ? 1 : 2;
     if (*sprof) return cmd_surface_velocity(sprof_dir, sprof_times, sprof_x0, sprof_x1, sprof_st);
     if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale, mflow_crit, mflow_until);
     if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads);

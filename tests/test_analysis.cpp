@@ -127,6 +127,17 @@ TEST_CASE("observables: the free-surface velocity profile of Figure 2.12 over a 
   }
   st.window_s = 0;  // the nearest snapshot alone
   CHECK(surface_velocity_profile(r, 1.04, 0.005, 0.010, st).v[0] == Approx(5 * (1 + 10 * 0.0075)));
+  // The same bed in the Chapter 3 frame (y the plane normal): with up_axis = 1 the same profile,
+  // with the default z-normal frame the bed is one particle high in z and every particle counts.
+  RunData ry = r;
+  for (auto& sn : ry.snaps)
+    for (auto& p : sn.pos) std::swap(p.y, p.z);
+  st.window_s = 0.011;
+  st.up_axis = 1;
+  const SurfaceProfile py = surface_velocity_profile(ry, 1.0, 0.005, 0.030, st);
+  for (size_t k = 0; k < p.x.size(); ++k) CHECK(py.v[k] == Approx(p.v[k]).epsilon(1e-12));
+  st.up_axis = 2;
+  CHECK(surface_velocity_profile(ry, 1.0, 0.005, 0.010, st).v[0] == Approx(0.5 * p.v[0]).epsilon(1e-9));
 }
 
 namespace {
