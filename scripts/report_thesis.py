@@ -114,7 +114,7 @@ def pm(st, fmt="{:.2f}"):
     if st is None:
         return "-"
     m, sd, n = st
-    return (fmt.format(m) + (f" +- {fmt.format(sd)}" if sd is not None else "") + f" ({n})")
+    return (fmt.format(m) + (f" +- {fmt.replace('+', '').format(sd)}" if sd is not None else "") + f" ({n})")
 
 
 if inc:
@@ -141,7 +141,7 @@ if inc:
                 se2 = 0.0
                 if mf[1] is not None: se2 += (mf[1] / r23[0]) ** 2 / mf[2]
                 if r23[1] is not None: se2 += (mf[0] * r23[1] / r23[0] ** 2) ** 2 / r23[2]
-                ch = f"{c:+.1f}%" + (f" +- {100 * se2 ** 0.5:.1f}" if se2 > 0 else "")
+                ch = f"{c:+.1f}%" + (f" +- {100 * se2 ** 0.5:.1f}" if se2 > 0 else "") + (" (23 C spread only)" if mf[1] is None and se2 > 0 else "")
                 r["change_vs_23C_pct"] = [c, 100 * se2 ** 0.5 if se2 > 0 else None]
             ends = "/".join(f"{x['t_end_s']:.1f}" for x in r["runs"])
             lines.append(f"| {T} | {2 * b1:.2f} | {100 * (b1 - b23) / b23:+.1f}% | {pm(mf)} | {ch} | {pm(r['mass_inflow_g_per_s'])} | {ts_th} | "
@@ -155,6 +155,36 @@ if inc:
         lines += ["", f"Experiment (Table 3.9): {EXPERIMENT_G_S} g/s. The 23 C quick runs give {pm(r23)} g/s "
                   f"({100 * (r23[0] - EXPERIMENT_G_S) / EXPERIMENT_G_S:+.1f}%); the insertion period of regions 1-3 was chosen on seed 1 "
                   "(docs/cases/incline_hightemp.md)."]
+    # The quick form against less-reduced runs (issue 5): a strip twice as wide (check_wide_<T>C.toml,
+    # run as wide<T>C_P<period>) and E/1e3 (run as E1e3_<T>C_P<period>): mass out (full width) at
+    # common times, beside the quick strip's seeds.
+    checks = []
+    for T in TABLE_3_9:
+        for tag, what in (("wide", "strip 6.35 mm (2x)"), ("E1e3_", "E/1e3, dt 5e-7 s")):
+            d = os.path.join(args.incline, f"{tag}{T}C_P{args.incline_period}")
+            if os.path.exists(os.path.join(d, "timeseries.csv")) and T in inc:
+                checks.append((T, what, d))
+    if checks:
+        import csv as _csv
+        def mass_out_at(d, scale, times):
+            rows = list(_csv.DictReader(open(os.path.join(d, "timeseries.csv"))))
+            t = np.array([float(r["t_s"]) for r in rows]); mo = np.array([float(r["mass_out_kg"]) for r in rows])
+            return [float(np.interp(x, t, mo)) * 1e3 * scale if x <= t[-1] + 1e-9 else None for x in times]
+        times = (0.5, 1.0, 1.5, 2.0, 2.5)
+        lines += ["", "**The quick form against less-reduced runs** (mass out, full width, g; quick: mean +- sd over its seeds):", "",
+                  "| T, C | run | " + " | ".join(f"t = {x} s" for x in times) + " |", "| --- | --- |" + " --- |" * len(times)]
+        for T in sorted({c[0] for c in checks}):
+            q = np.array([[np.nan if v is None else v for v in mass_out_at(x["dir"], x["mass_flow_scale"], times)] for x in inc[T]["runs"]])
+            cells = [f"{np.nanmean(q[:, k]):.2f} +- {np.nanstd(q[:, k], ddof=1):.2f}" if np.sum(~np.isnan(q[:, k])) > 1
+                     else (f"{np.nanmean(q[:, k]):.2f}" if np.any(~np.isnan(q[:, k])) else "-") for k in range(len(times))]
+            lines.append(f"| {T} | quick ({len(inc[T]['runs'])} seeds) | " + " | ".join(cells) + " |")
+            for (T2, what, d) in checks:
+                if T2 != T:
+                    continue
+                sc = 0.0508 / (2 * 0.003175) if "wide" in os.path.basename(d) else inc[T]["runs"][0]["mass_flow_scale"]
+                v = mass_out_at(d, sc, times)
+                lines.append(f"| {T} | {what} | " + " | ".join("-" if x is None else f"{x:.2f}" for x in v) + " |")
+                inc[T].setdefault("checks", {})[what] = dict(dir=d, times_s=list(times), mass_out_g=v)
     # Figure 3.7: mass out against time, every temperature and seed, full width.
     import matplotlib
     matplotlib.use("Agg")
