@@ -121,6 +121,19 @@ double section_value(const Snapshot& s, const Observation& o, const ObservableSe
 }
 }  // namespace
 
+std::vector<const Snapshot*> snapshots_at(const RunData& run, double t, double window_s) {
+  std::vector<const Snapshot*> use;
+  for (auto& s : run.snaps)
+    if (std::fabs(s.t - t) <= window_s + 1e-9) use.push_back(&s);
+  if (use.empty()) {
+    const Snapshot* best = nullptr;
+    for (auto& s : run.snaps)
+      if (!best || std::fabs(s.t - t) < std::fabs(best->t - t)) best = &s;
+    if (best) use.push_back(best);
+  }
+  return use;
+}
+
 double model_value(const RunData& run, const Observation& o, const ObservableSettings& st) {
   if (o.observable == "mass_out") {
     double m = 0;
@@ -136,16 +149,7 @@ double model_value(const RunData& run, const Observation& o, const ObservableSet
       if (e.t > o.t - st.outlet_window_s && e.t <= o.t) { mT += e.mass * e.T; m += e.mass; }
     return m > 0 ? mT / m : NAN;
   }
-  // Snapshots in the window (the nearest one when the window is 0 or holds none).
-  std::vector<const Snapshot*> use;
-  for (auto& s : run.snaps)
-    if (std::fabs(s.t - o.t) <= st.window_s + 1e-9) use.push_back(&s);
-  if (use.empty()) {
-    const Snapshot* best = nullptr;
-    for (auto& s : run.snaps)
-      if (!best || std::fabs(s.t - o.t) < std::fabs(best->t - o.t)) best = &s;
-    if (best) use.push_back(best);
-  }
+  const std::vector<const Snapshot*> use = snapshots_at(run, o.t, st.window_s);
   double sum = 0;
   int n = 0;
   for (auto* s : use) {
@@ -158,8 +162,7 @@ double model_value(const RunData& run, const Observation& o, const ObservableSet
 SurfaceProfile surface_velocity_profile(const RunData& run, double t, double x0, double x1, const ObservableSettings& st) {
   SurfaceProfile p;
   p.t = t;
-  for (auto& s : run.snaps)
-    if (std::fabs(s.t - t) <= st.window_s + 1e-9) p.snapshot_t.push_back(s.t);
+  for (const Snapshot* s : snapshots_at(run, t, st.window_s)) p.snapshot_t.push_back(s->t);
   const int n = int(std::floor((x1 - x0) / st.section_m + 1e-9));
   for (int k = 0; k < n; ++k) {
     Observation o;

@@ -45,10 +45,14 @@ struct ObservableSettings {
 // snapshots within +-window_s (Appendix A.4 averages the model at t - dt, t and t + dt).
 struct SurfaceProfile {
   double t = 0;
-  std::vector<double> snapshot_t;   // s, the snapshots averaged
+  std::vector<double> snapshot_t;   // s, the snapshots averaged (snapshots_at)
   std::vector<double> x, v;          // section centres (m) and mean speeds (m/s; NaN: empty)
 };
 SurfaceProfile surface_velocity_profile(const RunData& run, double t, double x0, double x1, const ObservableSettings& s);
+
+// The snapshots an observation at time t averages: those within +-window_s of t, or the nearest
+// one when the window holds none (or is 0).
+std::vector<const Snapshot*> snapshots_at(const RunData& run, double t, double window_s);
 
 // The model's value of one observation. Returns NaN where the run has no particle there.
 double model_value(const RunData& run, const Observation& o, const ObservableSettings& s);

@@ -93,6 +93,14 @@ static std::map<std::string, std::vector<double>> read_csv_columns(const std::st
   return out;
 }
 
+// A number in JSON text: `precision` significant digits, null for NaN and infinities.
+static std::string json_number(double x, int precision) {
+  if (!std::isfinite(x)) return "null";
+  std::ostringstream o;
+  o << std::setprecision(precision) << x;
+  return o.str();
+}
+
 // The steady mass flow of a finished (or checkpointed-and-stopped) run directory, recomputed from its
 // mass_out.csv and timeseries.csv: the same figures as summary.json (analysis/mass_flow.hpp).
 static int cmd_mass_flow(const std::string& dir, double scale, const analysis::SteadyCriteria& crit, double until) {
@@ -114,7 +122,7 @@ static int cmd_mass_flow(const std::string& dir, double scale, const analysis::S
   }
   const double t_end = ts["t_s"].empty() ? 0 : ts["t_s"].back();
   const auto f = analysis::steady_mass_flow(out["t_s"], out["mass_kg"], ts["t_s"], ts["mass_in_kg"], t_end, crit);
-  auto j = [](double x) { std::ostringstream o; if (std::isfinite(x)) o << std::setprecision(10) << x; else o << "null"; return o.str(); };
+  auto j = [](double x) { return json_number(x, 10); };
   std::cout << "{\"dir\": \"" << dir << "\", \"t_end_s\": " << j(t_end) << ", \"steady_bin_s\": " << j(crit.bin_s)
             << ", \"steady_band\": " << j(crit.band) << ", \"events\": " << f.events;
   for (auto& [key, val] : analysis::mass_flow_summary(f, scale)) std::cout << ", \"" << key << "\": " << j(val);
@@ -127,13 +135,19 @@ static int cmd_surface_velocity(const std::string& dir, const std::vector<double
                                 const analysis::ObservableSettings& st) {
   if (!(x1 > x0) || !(st.section_m > 0)) throw std::invalid_argument("surface-velocity: need --to > --from and --section > 0");
   const auto run = analysis::load_run(dir, times, st.window_s);
-  auto j = [](double x) { std::ostringstream o; if (std::isfinite(x)) o << std::setprecision(8) << x; else o << "null"; return o.str(); };
+  auto j = [](double x) { return json_number(x, 8); };
+  std::vector<analysis::SurfaceProfile> profiles;  // all checked before anything is printed
+  for (double t : times) {
+    profiles.push_back(analysis::surface_velocity_profile(run, t, x0, x1, st));
+    const auto& p = profiles.back();
+    // (the nearest snapshot stands in when the window holds none: refuse one from elsewhere in the run)
+    if (p.snapshot_t.empty() || std::fabs(p.snapshot_t[0] - t) > st.window_s + 1e-9)
+      throw std::runtime_error(dir + ": no snapshot within " + j(st.window_s) + " s of t = " + j(t) + " s");
+  }
   std::cout << "{\"dir\": \"" << dir << "\", \"section_m\": " << j(st.section_m) << ", \"window_s\": " << j(st.window_s)
             << ", \"profiles\": [";
-  for (size_t k = 0; k < times.size(); ++k) {
-    const auto p = analysis::surface_velocity_profile(run, times[k], x0, x1, st);
-    if (p.snapshot_t.empty())
-      throw std::runtime_error(dir + ": no snapshot within " + j(st.window_s) + " s of t = " + j(times[k]) + " s");
+  for (size_t k = 0; k < profiles.size(); ++k) {
+    const auto& p = profiles[k];
     std::cout << (k ? ", " : "") << "{\"t_s\": " << j(p.t) << ", \"snapshot_t_s\": [";
     for (size_t i = 0; i < p.snapshot_t.size(); ++i) std::cout << (i ? ", " : "") << j(p.snapshot_t[i]);
     std::cout << "], \"x_m\": [";
@@ -268,8 +282,10 @@ int main(int argc, char** argv) {
       if (dspec.empty() || dout.empty()) { std::cerr << "gransol diagnose: SPEC and --out are required\n"; return 2; }
       return cmd_diagnose(dspec, dout, dobs, djobs, dshard);
     }
-    if (*sprof) sprof_st.up_axis = sprof_up == "y" ? 1 : 2;
-    if (*sprof) return cmd_surface_velocity(sprof_dir, sprof_times, sprof_x0, sprof_x1, sprof_st);
+    if (*sprof) {
+      sprof_st.up_axis = sprof_up == "y" ? 1 : 2;
+      return cmd_surface_velocity(sprof_dir, sprof_times, sprof_x0, sprof_x1, sprof_st);
+    }
     if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale, mflow_crit, mflow_until);
     if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads);
     if (*mlist) return cmd_materials_list();

@@ -209,35 +209,43 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
     if (wrap[d]) pad[d] = 0;
   auto build_grid = [&](LocalGrid& g, const std::vector<Vec3>& pts) { g.build(reg.lo - pad, reg.hi + pad, dmax, wrap, pts); };
   build_grid(fgrid, fx);
+  // Score of a candidate spot c for a sphere of radius r: its total overlap (m) with the fixed
+  // particles, with the new spheres of grid g that counts(j) admits, and with the walls.
+  auto overlap_at = [&](const Vec3& c, double r, const LocalGrid& g, auto counts) {
+    double ov = 0;
+    fgrid.neighbours(c, [&](uint32_t j) {
+      const double d = norm(min_image(c - fx[j])), s2 = r + fr[j];
+      if (d < s2) ov += s2 - d;
+    });
+    g.neighbours(c, [&](uint32_t j) {
+      if (!counts(j)) return;
+      const double d = norm(min_image(c - x[j])), s2 = r + rad[j];
+      if (d < s2) ov += s2 - d;
+    });
+    return ov + r * wall_overlap(c, r, nullptr);
+  };
+  // The best of `tries` random spots in the region for new sphere i (the first free one, else the
+  // least overlapped).
+  auto best_spot = [&](size_t i, int tries, const LocalGrid& g, auto counts) {
+    Vec3 best;
+    double best_ov = INFINITY;
+    for (int k = 0; k < tries && best_ov > 0; ++k) {
+      Vec3 c;
+      for (int d = 0; d < 3; ++d) c[d] = reg.lo[d] + U(rng) * L[d];
+      clamp_in(c, rad[i]);
+      const double ov = overlap_at(c, rad[i], g, counts);
+      if (ov < best_ov) { best_ov = ov; best = c; }
+    }
+    return best;
+  };
   // Initial centres: best of 24 random candidates against the fixed particles and those already
-  // placed (least total overlap), so relaxation starts from small overlaps even in a half-full box.
+  // placed, so relaxation starts from small overlaps even in a half-full box.
   {
     LocalGrid placed;
     std::vector<Vec3> none;
     build_grid(placed, none);
-    auto overlap_at = [&](const Vec3& c, double r, size_t upto) {
-      double ov = 0;
-      fgrid.neighbours(c, [&](uint32_t j) {
-        const double d = norm(min_image(c - fx[j])), s2 = r + fr[j];
-        if (d < s2) ov += s2 - d;
-      });
-      placed.neighbours(c, [&](uint32_t j) {
-        if (j >= upto) return;
-        const double d = norm(min_image(c - x[j])), s2 = r + rad[j];
-        if (d < s2) ov += s2 - d;
-      });
-      return ov + r * wall_overlap(c, r, nullptr);
-    };
     for (size_t i = 0; i < n; ++i) {
-      Vec3 best;
-      double best_ov = INFINITY;
-      for (int k = 0; k < 24 && best_ov > 0; ++k) {
-        Vec3 c;
-        for (int d = 0; d < 3; ++d) c[d] = reg.lo[d] + U(rng) * L[d];
-        clamp_in(c, rad[i]);
-        const double ov = overlap_at(c, rad[i], i);
-        if (ov < best_ov) { best_ov = ov; best = c; }
-      }
+      const Vec3 best = best_spot(i, 24, placed, [&](uint32_t j) { return j < i; });
       x[i] = best;
       placed.cells[(size_t(placed.coord(best, 2)) * placed.n[1] + placed.coord(best, 1)) * placed.n[0] + placed.coord(best, 0)]
           .push_back(uint32_t(i));
@@ -274,28 +282,8 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
   for (; it < max_iter; ++it) {
     if (it == round_end) {
       jam_levels();
-      for (size_t i = 0; i < n; ++i) {
-        if (ovmax[i] < tol) continue;
-        Vec3 best = x[i];
-        double best_ov = INFINITY;
-        for (int k = 0; k < 64 && best_ov > 0; ++k) {
-          Vec3 c;
-          for (int d = 0; d < 3; ++d) c[d] = reg.lo[d] + U(rng) * L[d];
-          clamp_in(c, rad[i]);
-          double ov = rad[i] * wall_overlap(c, rad[i], nullptr);
-          fgrid.neighbours(c, [&](uint32_t j) {
-            const double d = norm(min_image(c - fx[j])), s2 = rad[i] + fr[j];
-            if (d < s2) ov += s2 - d;
-          });
-          grid.neighbours(c, [&](uint32_t j) {
-            if (j == i) return;
-            const double d = norm(min_image(c - x[j])), s2 = rad[i] + rad[j];
-            if (d < s2) ov += s2 - d;
-          });
-          if (ov < best_ov) { best_ov = ov; best = c; }
-        }
-        x[i] = best;
-      }
+      for (size_t i = 0; i < n; ++i)
+        if (ovmax[i] >= tol) x[i] = best_spot(i, 64, grid, [&](uint32_t j) { return j != i; });
       round_end += later_round;
     }
     build_grid(grid, x);

@@ -165,7 +165,7 @@ if inc:
             if os.path.exists(os.path.join(d, "timeseries.csv")) and T in inc:
                 checks.append((T, what, d))
     if checks:
-        import csv as _csv
+        import csv as _csv, tomllib
         def mass_out_at(d, scale, times):
             rows = list(_csv.DictReader(open(os.path.join(d, "timeseries.csv"))))
             t = np.array([float(r["t_s"]) for r in rows]); mo = np.array([float(r["mass_out_kg"]) for r in rows])
@@ -181,7 +181,8 @@ if inc:
             for (T2, what, d) in checks:
                 if T2 != T:
                     continue
-                sc = 0.0508 / (2 * 0.003175) if "wide" in os.path.basename(d) else inc[T]["runs"][0]["mass_flow_scale"]
+                with open(os.path.join(d, "case.toml"), "rb") as fh:  # the run's own scale to the full width
+                    sc = tomllib.load(fh)["output"]["mass_flow_scale"]
                 v = mass_out_at(d, sc, times)
                 lines.append(f"| {T} | {what} | " + " | ".join("-" if x is None else f"{x:.2f}" for x in v) + " |")
                 inc[T].setdefault("checks", {})[what] = dict(dir=d, times_s=list(times), mass_out_g=v)

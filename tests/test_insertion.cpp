@@ -167,9 +167,10 @@ TEST_CASE("a one-off fill next to an earlier fill keeps phi and clears every ove
     const size_t na = sys.p.n_local;
     InsertionRegion b = region_of(m, "B", 0.5, {0.001, 0.0, 0.0}, {0.0161, 0.0012, 0.00318});
     PackResult pr;
-    REQUIRE_NOTHROW(pr = pack_region(b, sampler, &sys, rng, 2e-3, 4000));
+    constexpr int kSweeps = 4000;  // insert_region's one-off budget; its first round is half of it
+    REQUIRE_NOTHROW(pr = pack_region(b, sampler, &sys, rng, 2e-3, kSweeps));
     INFO("seed " << seed << ": " << pr.pos.size() << " spheres, phi " << pr.phi_achieved << ", sweeps " << pr.iterations);
-    if (pr.iterations > 2000) ++jammed_first_round;
+    if (pr.iterations > kSweeps / 2) ++jammed_first_round;
     CHECK(pr.phi_achieved > 0.99 * 0.5);
     CHECK(pr.max_overlap_ratio < 2e-3);
     double worst = 0;
