@@ -19,14 +19,39 @@ struct ContactBatch {
   double vx[W], vy[W], vz[W];
   double wix[W], wiy[W], wiz[W], wjx[W], wjy[W], wjz[W];
   double Ri[W], Rj[W];
-  // per-pair constants and properties (inputs): Pa, Pa, m, kg^1/2 Pa^1/2 (x2), -, -, -, N
+  // the two bodies' compliances summed (1/Pa; contact_law.hpp normal_compliance, shear_compliance)
+  // and masses (kg): inputs of pair_constants_batch()
+  double cn_sum[W], ct_sum[W], mi[W], mj[W];
+  // per-pair constants (pair_constants_batch(), or set directly): Pa, Pa, m, kg^1/2 Pa^1/2 (x2)
   double E_eff[W], G_eff[W], R_eff[W], An[W], At[W];
+  // properties: -, -, -; f_coh is the cohesion force per unit contact mass 2 m* (N/kg)
   double beta[W], mu_s[W], mu_r[W], f_coh[W];
   // history (in/out): shear spring (m), EPSD2 rolling torque (N m)
   double sx[W], sy[W], sz[W], mx[W], my[W], mz[W];
   // results (out): force on i (N), torques on i and j (N m), normal force (N)
   double Fx[W], Fy[W], Fz[W], Tix[W], Tiy[W], Tiz[W], Tjx[W], Tjy[W], Tjz[W], Fn[W];
 };
+
+// The overlap-free parts of the Hertz-Mindlin coefficients (contact_law.hpp contact_constants():
+// E* of Eq. 3.2, G* of Eq. 3.3, R* of Eq. 2.14, m*) for each lane, from the two bodies'
+// compliances, radii and masses. Computed at every evaluation rather than stored per pair: a stored
+// record per pair is a cache miss per contact (the pairs that touch are a sparse fifth of the list),
+// while the inputs are per-particle arrays that stay in cache. The cohesion input f_coh (N/kg)
+// becomes the force F_c = f_coh 2 m* (N, contact_law.hpp cohesion_force()).
+template <int W>
+[[gnu::always_inline]] inline void pair_constants_batch(ContactBatch<W>& b) {
+#pragma omp simd
+  for (int l = 0; l < W; ++l) {
+    const double E = 1.0 / b.cn_sum[l], G = 1.0 / b.ct_sum[l];
+    const double m_eff = b.mi[l] * b.mj[l] / (b.mi[l] + b.mj[l]);
+    b.E_eff[l] = E;
+    b.G_eff[l] = G;
+    b.R_eff[l] = b.Ri[l] * b.Rj[l] / (b.Ri[l] + b.Rj[l]);
+    b.An[l] = std::sqrt(2.0 * E * m_eff);
+    b.At[l] = std::sqrt(8.0 * G * m_eff);
+    b.f_coh[l] = b.f_coh[l] > 0 ? b.f_coh[l] * 2.0 * m_eff : 0.0;
+  }
+}
 
 // Same arithmetic, in the same order, as contact_force<RM>() for each lane l < W.
 template <RollingModel RM, int W>

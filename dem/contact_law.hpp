@@ -88,7 +88,7 @@ struct ContactGeometry {
   double R_i, R_j;        // contact lever arms (m): particle radii; R_j = 0 for a wall
 };
 // The parts of the Hertz-Mindlin coefficients that depend only on the two bodies (not on the
-// overlap): computed once per pair at list build, so the contact loop needs no division for them.
+// overlap): walls compute them per contact, the particle batch per evaluation (contact_batch.hpp).
 // With q = (R* delta)^(1/4): gamma_n = -2 sqrt(5/6) beta An q, gamma_t = -2 sqrt(5/6) beta At q.
 struct ContactConstants {
   double E_eff, G_eff, R_eff;  // Pa, Pa, m

@@ -76,12 +76,14 @@ void DemSystem::check_rebuild() {
   if (need_rebuild_) { rebuild(); return; }
   const double lim = 0.25 * settings.skin * settings.skin;
   const size_t n = p.n_local;
-  int trip = 0;
-#pragma omp parallel for schedule(static) reduction(| : trip) if (n > kMinParallel)
-  for (size_t i = 0; i < n; ++i)
-    if (norm2(p.pos[i] - p.pos_at_build[i]) > lim) trip = 1;
-  if (trip) rebuild();
-  else update_ghosts();
+  double d2max = 0;  // a max is exact in any order: the same for every thread count
+#pragma omp parallel for schedule(static) reduction(max : d2max) if (n > kMinParallel)
+  for (size_t i = 0; i < n; ++i) d2max = std::max(d2max, norm2(p.pos[i] - p.pos_at_build[i]));
+  if (d2max > lim) rebuild();
+  else {
+    max_disp_since_build_ = std::max(max_disp_since_build_, std::sqrt(d2max));
+    update_ghosts();
+  }
 }
 
 void DemSystem::update_ghosts() {
@@ -95,21 +97,6 @@ void DemSystem::update_ghosts() {
   }
 }
 
-void DemSystem::refresh_pair_constants() {
-  const size_t np = pairs_.size();
-  pair_const_.resize(np);
-  const auto& cn = p.compl_n;
-  const auto& ct = p.compl_t;
-  const auto& R = p.radius;
-  const auto& m = p.mass;
-#pragma omp parallel for schedule(static) if (np > kMinParallel)
-  for (size_t k = 0; k < np; ++k) {
-    const uint32_t a = pairs_[k].a, b = pairs_[k].b;
-    pair_const_[k] = contact_constants(1.0 / (cn[a] + cn[b]), 1.0 / (ct[a] + ct[b]), R[a] * R[b] / (R[a] + R[b]),
-                                       m[a] * m[b] / (m[a] + m[b]));
-  }
-}
-
 void DemSystem::sync_ghost_properties(bool mechanics_changed) {
   const size_t nl = p.n_local, ng = ghost_owner_.size();
   for (size_t g = 0; g < ng; ++g) {
@@ -119,8 +106,14 @@ void DemSystem::sync_ghost_properties(bool mechanics_changed) {
     p.compl_n[nl + g] = p.compl_n[o];
     p.compl_t[nl + g] = p.compl_t[o];
   }
+  // Radii may have grown: the gaps of the build shrink by at most the two partners' growth, which
+  // the list's sweep bound (active_end) adds.
+  double growth = max_growth_since_build_;
+  for (size_t i = 0; i < nl && i < radius_at_build_.size(); ++i) growth = std::max(growth, p.radius[i] - radius_at_build_[i]);
+  max_growth_since_build_ = growth;
   if (!mechanics_changed) return;  // temperatures only: contacts and the energy check unaffected
-  refresh_pair_constants();  // radii and compliances may have changed
+  // Radii and compliances may have changed; the contact loop derives the pair constants from them
+  // at every evaluation, so nothing per pair needs refreshing.
   // Changed radii (thermal expansion) and stiffnesses do work on the contacts: booked as a source
   // when the energy before the change is known (the overlaps are those of the last force
   // evaluation, so the expansion's own overlap change, ~alpha R dT per update, is not seen: 1e-3
@@ -275,8 +268,11 @@ void DemSystem::rebuild() {
       r = h->roll * sg;
     }
   };
+  // Only the front touches at this build, which is where the next evaluation happens: tail pairs
+  // start without history (as a contact that opened loses it).
   for (size_t k = 0; k < pairs_.size(); ++k) {
     if (old_pairs.empty()) break;
+    if (pair_gap_[k] >= 0) continue;
     find_pair(p.id[pairs_[k].a], p.id[owner(pairs_[k].b)], pair_shear_[k], pair_roll_[k]);
   }
   build_walls();
@@ -375,25 +371,90 @@ void DemSystem::build_pairs() {
   }
   pairs_.clear();
   for (auto& v : chunk_pairs) pairs_.insert(pairs_.end(), v.begin(), v.end());
+  // Order of the list (set by the positions at this build alone, so a restart lays it out again).
+  // The build order (by first particle) is cut into blocks of kBlockPairs; within each block:
+  // 1. the front: pairs touching now, in build order. About a fifth of the list touches and most
+  //    of those contacts last until the next build, so the contact loop's per-pair reads and
+  //    writes run through a dense front instead of every fifth record, and the gather sums the
+  //    front's records without a test;
+  // 2. the tail: pairs apart now, by their gap g0 = |x_a - x_b| - (R_a + R_b) at this build,
+  //    smallest first. A pair can touch only once g0 < |dx_a| + |dx_b| <= 2 max_i |dx_i| (dx the
+  //    displacement since the build), so each evaluation sweeps a block's tail only up to the gap
+  //    2 max|dx| (running maximum since the build); the rest cannot touch and is not read.
+  // Blocks keep each part of the list near the particles it belongs to, so the thread that
+  // evaluates a block is mostly the one that gathers its results.
   const size_t np = pairs_.size();
+  {
+    std::vector<double> gap(np);
+    for (size_t k = 0; k < np; ++k) {
+      const uint32_t a = pairs_[k].a, b = pairs_[k].b;
+      const double rs = rad[a] + rad[b], d2 = norm2(pos[a] - pos[b]);
+      gap[k] = d2 < rs * rs ? -1.0 : std::sqrt(d2) - rs;  // -1: touching (the front)
+    }
+    std::vector<uint32_t> order(np);
+    for (size_t k = 0; k < np; ++k) order[k] = uint32_t(k);
+    const size_t nb = (np + kBlockPairs - 1) / kBlockPairs;
+    block_front_end_.resize(nb);
+    block_active_end_.resize(nb);
+    for (size_t bl = 0; bl < nb; ++bl) {
+      const auto b0 = order.begin() + bl * kBlockPairs, b1 = order.begin() + std::min(np, (bl + 1) * kBlockPairs);
+      std::stable_sort(b0, b1, [&](uint32_t u, uint32_t w) { return gap[u] < gap[w]; });
+      block_front_end_[bl] = uint32_t(std::partition_point(b0, b1, [&](uint32_t u) { return gap[u] < 0; }) - order.begin());
+    }
+    std::vector<PairEntry> sorted(np);
+    pair_gap_.resize(np);
+    for (size_t k = 0; k < np; ++k) {
+      sorted[k] = pairs_[order[k]];
+      pair_gap_[k] = gap[order[k]];
+    }
+    pairs_.swap(sorted);
+  }
+  max_disp_since_build_ = 0;
+  max_growth_since_build_ = 0;
+  radius_at_build_.assign(rad.begin(), rad.begin() + nl);
   pair_shear_.assign(np, Vec3{});
   pair_roll_.assign(np, Vec3{});
   pair_out_.assign(np, PairOut{});
-  // -1: "state unknown" (history is restored after this), so the first force evaluation clears
-  // every pair it finds apart; readers take delta <= 0 as "not touching".
-  pair_delta_.assign(np, -1.0);
+  // Readers take delta <= 0 as "not touching"; the flag pair_touch_ (below) holds the contact
+  // state of the last evaluation, which the sweep uses to clear contacts that opened.
+  pair_delta_.assign(np, 0.0);
   pair_fn_.assign(np, 0.0);
-  refresh_pair_constants();
-  // CSR of pairs per local particle, in pair order: the fixed summation order of the gather.
+  // CSR of pairs per local particle: the fixed summation order of the gather. Each particle's
+  // front entries come first (in pair order), then its tail entries (in pair order); part_mid_
+  // marks where the tail's begin.
   part_off_.assign(nl + 1, 0);
-  for (auto& e : pairs_) { ++part_off_[e.a + 1]; ++part_off_[owner(e.b) + 1]; }
-  for (size_t i = 0; i < nl; ++i) part_off_[i + 1] += part_off_[i];
-  part_pairs_.resize(part_off_[nl]);
-  std::vector<uint32_t> fill(part_off_.begin(), part_off_.end() - 1);
+  part_mid_.assign(nl, 0);
   for (size_t k = 0; k < np; ++k) {
+    const uint32_t a = pairs_[k].a, b = owner(pairs_[k].b);
+    ++part_off_[a + 1];
+    ++part_off_[b + 1];
+    if (pair_gap_[k] < 0) { ++part_mid_[a]; ++part_mid_[b]; }
+  }
+  for (size_t i = 0; i < nl; ++i) {
+    part_off_[i + 1] += part_off_[i];
+    part_mid_[i] += part_off_[i];
+  }
+  part_pairs_.resize(part_off_[nl]);
+  std::vector<uint32_t> fill_front(part_off_.begin(), part_off_.end() - 1), fill_tail(part_mid_);
+  for (size_t k = 0; k < np; ++k) {
+    auto& fill = pair_gap_[k] < 0 ? fill_front : fill_tail;
     part_pairs_[fill[pairs_[k].a]++] = uint32_t(2 * k);
     part_pairs_[fill[owner(pairs_[k].b)]++] = uint32_t(2 * k + 1);
   }
+  // Front pairs count as touching at the "last evaluation": the first evaluation clears those it
+  // finds apart. The tail is apart at this build; rebuild() clears its history (restored by key),
+  // restore_lists() flags the tail pairs whose history it restores.
+  pair_touch_.assign(np, 0);
+  for (size_t k = 0; k < np; ++k) pair_touch_[k] = pair_gap_[k] < 0;
+}
+
+uint32_t DemSystem::active_end(size_t bl) const {
+  // End of block bl's pairs that may touch now: its front and its tail up to the gap
+  // 2 (max|dx| + max dR) (build_pairs), dR the growth of a radius since the build (thermal
+  // expansion, sync_ghost_properties); the margin covers rounding.
+  const size_t b1 = std::min(pairs_.size(), (bl + 1) * kBlockPairs);
+  const double lim = 2.0 * (max_disp_since_build_ + max_growth_since_build_) * (1.0 + 1e-12) + 1e-15;
+  return uint32_t(std::lower_bound(pair_gap_.begin() + block_front_end_[bl], pair_gap_.begin() + b1, lim) - pair_gap_.begin());
 }
 
 void DemSystem::build_walls() {
@@ -463,7 +524,7 @@ template <bool VarT>
 
 template <RollingModel RM, bool VarT>
 void DemSystem::compute_forces() {
-  const size_t np = pairs_.size(), nl = p.n_local;
+  const size_t nl = p.n_local;
   const PairEntry* __restrict pr = pairs_.data();
   const Vec3* __restrict x = p.pos.data();
   const Vec3* __restrict v = p.vel.data();
@@ -483,7 +544,8 @@ void DemSystem::compute_forces() {
   PairOut* __restrict po = pair_out_.data();
   double* __restrict od = pair_delta_.data();
   double* __restrict ofn = pair_fn_.data();
-  const ContactConstants* __restrict pk = pair_const_.data();
+  unsigned char* __restrict tf = pair_touch_.data();
+  // Checked when the sweep runs (an insertion or outlet rebuilds the lists before it).
   const double coh = settings.cohesion_bond_number * std::sqrt(norm2(settings.gravity));  // F_c / m_c (N/kg)
 
   // Pairs in fixed chunks (so the work split never depends on the thread count): first a sweep
@@ -492,31 +554,42 @@ void DemSystem::compute_forces() {
   // (contact_batch.hpp) so square roots and divisions run in vector registers.
   constexpr size_t kChunkPairs = 512;
   constexpr int kLanes = 8;
-  const size_t nchunks = (np + kChunkPairs - 1) / kChunkPairs;
-#pragma omp parallel for schedule(static) if (np > kMinParallel)
-  for (size_t ch = 0; ch < nchunks; ++ch) {
-    const size_t k0 = ch * kChunkPairs, k1 = std::min(np, k0 + kChunkPairs);
+  constexpr bool kRollHistory = RM == RollingModel::EPSD2;  // only EPSD2 keeps a torque per contact
+  // Per block of the list (build_pairs), the pairs that may touch now: the front and the tail up
+  // to the gap 2 max|dx|; the rest cannot touch and is not read.
+  const size_t nblocks = block_active_end_.size();
+  size_t n_active = 0;
+  for (size_t bl = 0; bl < nblocks; ++bl) n_active += (block_active_end_[bl] = active_end(bl)) - bl * kBlockPairs;
+  const uint32_t* act_end = block_active_end_.data();
+  // Blocks in contiguous shares per thread (static): each thread then sums (in the gather below)
+  // mostly the records it wrote, which stay in its cache.
+#pragma omp parallel for schedule(static) if (n_active > kMinParallel)
+  for (size_t bl = 0; bl < nblocks; ++bl) {
+   for (size_t k0 = bl * kBlockPairs; k0 < act_end[bl]; k0 += kChunkPairs) {
+    const size_t k1 = std::min<size_t>(act_end[bl], k0 + kChunkPairs);
     uint32_t touching[kChunkPairs];
-    unsigned char is_touching[kChunkPairs];
+    unsigned char is_touching[kChunkPairs], opened[kChunkPairs];
     const int nk = int(k1 - k0);
 #pragma omp simd
     for (int q = 0; q < nk; ++q) {  // vectorised with gathers
       const uint32_t a = pr[k0 + q].a, b = pr[k0 + q].b;
       const double rs = R[a] + R[b];
       const double dx = x[a].x - x[b].x, dy = x[a].y - x[b].y, dz = x[a].z - x[b].z;
-      is_touching[q] = dx * dx + dy * dy + dz * dz < rs * rs;
+      const bool t = dx * dx + dy * dy + dz * dz < rs * rs;
+      is_touching[q] = t;
+      // A contact that opened since the last evaluation loses its history and result; pairs apart
+      // at the last evaluation are clear already, so they cost no writes.
+      opened[q] = (!t) & tf[k0 + q];
+      tf[k0 + q] = t;
     }
     int nt = 0;
-    for (size_t k = k0; k < k1; ++k) {
-      const bool t = is_touching[k - k0];
-      touching[nt] = uint32_t(k);
-      nt += t;
-      // A contact that opened loses its history and result. Pairs apart at the last evaluation
-      // (delta 0) are clear already: the branch is taken rarely and predicts well, and the
-      // sweep writes nothing for the many pairs that stay apart.
-      if (!t && od[k] != 0) {
+    for (int q = 0; q < nk; ++q) {
+      touching[nt] = uint32_t(k0 + q);
+      nt += is_touching[q];
+      if (opened[q]) {  // rare, and so well predicted
+        const size_t k = k0 + q;
         shear[k] = Vec3{};
-        roll[k] = Vec3{};
+        if constexpr (kRollHistory) roll[k] = Vec3{};
         po[k] = PairOut{};
         od[k] = 0;
         ofn[k] = 0;
@@ -535,13 +608,14 @@ void DemSystem::compute_forces() {
         bt.wix[l] = w[a].x; bt.wiy[l] = w[a].y; bt.wiz[l] = w[a].z;
         bt.wjx[l] = w[b].x; bt.wjy[l] = w[b].y; bt.wjz[l] = w[b].z;
         bt.Ri[l] = R[a]; bt.Rj[l] = R[b];
-        const ContactConstants& kc = pk[k];
-        bt.E_eff[l] = kc.E_eff; bt.G_eff[l] = kc.G_eff; bt.R_eff[l] = kc.R_eff; bt.An[l] = kc.An; bt.At[l] = kc.At;
+        bt.cn_sum[l] = cn[a] + cn[b]; bt.ct_sum[l] = ct[a] + ct[b];
+        bt.mi[l] = m[a]; bt.mj[l] = m[b];
         contact_properties<VarT>(tab[mat[a] * nm + mat[b]], VarT ? 0.5 * (T[a] + T[b]) : 0.0, bt.beta[l], bt.mu_s[l], bt.mu_r[l]);
-        bt.f_coh[l] = coh > 0 ? coh * 2.0 * m[a] * m[b] / (m[a] + m[b]) : 0.0;
+        bt.f_coh[l] = coh;
         bt.sx[l] = shear[k].x; bt.sy[l] = shear[k].y; bt.sz[l] = shear[k].z;
-        bt.mx[l] = roll[k].x; bt.my[l] = roll[k].y; bt.mz[l] = roll[k].z;
+        if constexpr (kRollHistory) { bt.mx[l] = roll[k].x; bt.my[l] = roll[k].y; bt.mz[l] = roll[k].z; }
       }
+      pair_constants_batch<kLanes>(bt);
       contact_force_batch<RM, kLanes>(bt, dt, limit);
       for (int l = 0; l < nv; ++l) {
         const uint32_t k = touching[s0 + l];
@@ -549,14 +623,16 @@ void DemSystem::compute_forces() {
         od[k] = bt.delta[l];
         ofn[k] = bt.Fn[l];
         shear[k] = {bt.sx[l], bt.sy[l], bt.sz[l]};
-        roll[k] = {bt.mx[l], bt.my[l], bt.mz[l]};
+        if constexpr (kRollHistory) roll[k] = {bt.mx[l], bt.my[l], bt.mz[l]};
       }
     }
+   }
   }
 
   // Per particle: gather pair results in a fixed order, add walls and gravity, second half-kick.
   const uint32_t* __restrict off = part_off_.data();
   const uint32_t* __restrict pp = part_pairs_.data();
+  const uint32_t* __restrict mid = part_mid_.data();
   const uint32_t* __restrict woff = wall_off_.data();
   const uint32_t* __restrict welem = wall_elem_.data();
   const WallElement* walls_p = walls.data();
@@ -577,10 +653,19 @@ void DemSystem::compute_forces() {
     Vec3 f = grav * m[i];
     if (drag_mu > 0) f += drag_force_schiller_naumann(v[i], 2.0 * R[i], drag_mu, drag_rho);
     Vec3 tq{0, 0, 0};
-    for (uint32_t q = off[i]; q < off[i + 1]; ++q) {
-      // Branch-free: the partner side (bit 0 of the entry) picks the sign of F and which torque;
-      // f + (-1 * F) is bitwise f - F, so the sums are those of the branching form.
+    // Branch-free over the front: the partner side (bit 0 of the entry) picks the sign of F and
+    // which torque; f + (-1 * F) is bitwise f - F. Over the tail the flag skips pairs apart: most
+    // tail pairs are, so the branch predicts well (a test on every entry did not, session 6).
+    const uint32_t qm = mid[i], q1 = off[i + 1];
+    for (uint32_t q = off[i]; q < qm; ++q) {
       const uint32_t e = pp[q], k = e >> 1, side = e & 1u;
+      const PairOut& o = po[k];
+      f += o.F * (1.0 - 2.0 * double(side));
+      tq += o.T[side];
+    }
+    for (uint32_t q = qm; q < q1; ++q) {
+      const uint32_t e = pp[q], k = e >> 1, side = e & 1u;
+      if (!tf[k]) continue;  // apart, or past its block's active end (never flagged since the build)
       const PairOut& o = po[k];
       f += o.F * (1.0 - 2.0 * double(side));
       tq += o.T[side];
@@ -894,6 +979,7 @@ void DemSystem::restore_lists(const std::vector<HistoryRecord>& ph, const std::v
       const double s = ia < ib ? 1.0 : -1.0;
       pair_shear_[k] = h->shear * s;
       pair_roll_[k] = h->roll * s;
+      pair_touch_[k] = 1;  // touching at the checkpoint's evaluation
     }
   }
   for (size_t i = 0; i < p.n_local; ++i)
@@ -903,6 +989,10 @@ void DemSystem::restore_lists(const std::vector<HistoryRecord>& ph, const std::v
         wall_roll_[c] = h->roll;
       }
   for (size_t i = 0; i < p.n_local; ++i) p.pos[i] = cur[i];
+  // The displacement bound of active_end() at the checkpoint's positions: every pair that
+  // touched there lies inside it.
+  for (size_t i = 0; i < p.n_local; ++i)
+    max_disp_since_build_ = std::max(max_disp_since_build_, std::sqrt(norm2(p.pos[i] - p.pos_at_build[i])));
   update_ghosts();
   removed.assign(p.n_local, 0);
   need_rebuild_ = false;

@@ -81,13 +81,15 @@ public:
   Particles p;
   std::vector<WallElement> walls;
   std::vector<double> wall_compl_n, wall_compl_t;  // per wall element (1/Pa)
-  std::vector<PairPropertyTable> pair_table;       // n_mat * n_mat, symmetric
   std::vector<OutletPlane> outlets;
   std::vector<OutletEvent> outlet_events;
 
   int n_materials() const { return n_mat_; }
-  PairPropertyTable& pair(int a, int b) { return pair_table[a * n_mat_ + b]; }
-  void set_pair(int a, int b, const PairPropertyTable& t) { pair_table[a * n_mat_ + b] = t; pair_table[b * n_mat_ + a] = t; }
+  const PairPropertyTable& pair(int a, int b) const { return pair_table[a * n_mat_ + b]; }
+  void set_pair(int a, int b, const PairPropertyTable& t) {
+    pair_table[a * n_mat_ + b] = t;
+    pair_table[b * n_mat_ + a] = t;
+  }
   bool any_temperature_dependent() const;
 
   int64_t add_particle(int mat, double radius, double mass, const Vec3& x, const Vec3& v, double T, double cn, double ct);
@@ -141,7 +143,7 @@ public:
 
   // Refresh ghost copies of per-particle properties after a module changed them (radius, T,
   // compliances). mechanics_changed = false when only temperatures changed (one-way coupling):
-  // then the pair constants stay and the energy check keeps its baseline.
+  // then the energy check keeps its baseline (with true, radius growth also widens the list's sweep bound).
   void sync_ghost_properties(bool mechanics_changed = true);
   // Call before a module changes radii or compliances (two-way coupling): the mechanical energy
   // then, so sync_ghost_properties(true) books the change as a source and the energy check goes on
@@ -149,8 +151,6 @@ public:
   void begin_property_change();
   // Kinetic + rotational + gravitational + elastic (incl. cohesion) energy (J); lists must be valid.
   double mechanical_energy();
-  // Recomputes the per-pair contact constants (E*, G*, R*, damping prefactors) from particle properties.
-  void refresh_pair_constants();
   // Copies particle positions etc. to ghosts (done each step; public for tests).
   void update_ghosts();
   // Rebuilds now: wraps periodic coordinates, removes deleted, sorts, ghosts, lists.
@@ -174,6 +174,7 @@ private:
   void stability_check();
 
   int n_mat_;
+  std::vector<PairPropertyTable> pair_table;  // n_mat * n_mat, symmetric; changed through set_pair() only
   int64_t next_id_ = -1;
   double energy_last_ = NAN;      // mechanical energy at the last stability check (J)
   double energy_sources_ = 0;     // energy brought in by inserted particles since then, minus that taken out (J)
@@ -197,9 +198,18 @@ private:
   struct PairOut { Vec3 F; Vec3 T[2]; };  // force on a; torques on a (T[0]) and b (T[1])
   std::vector<PairOut> pair_out_;
   std::vector<double> pair_delta_, pair_fn_;
-  std::vector<ContactConstants> pair_const_;
   // Per local particle: the pairs it takes part in (CSR); entry = pair index * 2 + (0 if a, 1 if b)
   std::vector<uint32_t> part_off_, part_pairs_;
+  std::vector<uint32_t> part_mid_;  // per local particle: its first entry of a tail pair
+  // The list's blocks (build_pairs): pairs [bl B, (bl + 1) B) with B = kBlockPairs, front first
+  static constexpr size_t kBlockPairs = 2048;
+  std::vector<double> pair_gap_;    // m, per pair: gap at the last build (-1: touching, the front)
+  std::vector<uint32_t> block_front_end_, block_active_end_;  // per block: end of the front; of the pairs swept now
+  double max_disp_since_build_ = 0; // m, running maximum over steps of max_i |x_i - x_i at build|
+  double max_growth_since_build_ = 0;  // m, max_i (R_i - R_i at build), running maximum
+  std::vector<double> radius_at_build_;  // m, per local particle
+  uint32_t active_end(size_t block) const;
+  std::vector<unsigned char> pair_touch_;  // per pair: touching at this evaluation (the sweep's flag)
 
   // Wall contact list (sorted by particle), history and results
   std::vector<uint32_t> wall_off_, wall_elem_;

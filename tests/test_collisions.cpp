@@ -229,3 +229,41 @@ TEST_CASE("the vectorised contact batch equals the scalar contact law on random 
   SECTION("EPSD2") { batch_matches_scalar<RollingModel::EPSD2>(12); }
   SECTION("none") { batch_matches_scalar<RollingModel::None>(13); }
 }
+
+TEST_CASE("the batch's pair constants equal Eq. 3.2, 3.3 and 2.14 from the scalar functions", "[analytic][collision]") {
+  // The contact loop derives E*, G*, R*, m* and the damping prefactors from the two particles'
+  // compliances, radii and masses at every evaluation (pair_constants_batch); the scalar reference
+  // is effective_modulus(), effective_shear_modulus(), effective_radius(), effective_mass() and
+  // contact_constants() of contact_law.hpp, for random unlike partners (E 0.1-400 GPa, nu 0-0.45).
+  constexpr int W = 8;
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> P(0, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    ContactBatch<W> b;
+    ContactConstants ref[W];
+    double Fc_ref[W];
+    for (int l = 0; l < W; ++l) {
+      const double Ei = 1e8 * std::pow(4000.0, P(rng)), Ej = 1e8 * std::pow(4000.0, P(rng));
+      const double nui = 0.45 * P(rng), nuj = 0.45 * P(rng);
+      const double Ri = 1e-4 + 3e-4 * P(rng), Rj = 1e-4 + 3e-4 * P(rng);
+      const double mi = 3270 * 4.0 / 3.0 * M_PI * Ri * Ri * Ri, mj = 2000 * 4.0 / 3.0 * M_PI * Rj * Rj * Rj;
+      b.cn_sum[l] = normal_compliance(Ei, nui) + normal_compliance(Ej, nuj);
+      b.ct_sum[l] = shear_compliance(Ei, nui) + shear_compliance(Ej, nuj);
+      b.Ri[l] = Ri; b.Rj[l] = Rj; b.mi[l] = mi; b.mj[l] = mj;
+      const double fc = P(rng) < 0.5 ? 0.0 : 9.81 * P(rng);  // N/kg
+      b.f_coh[l] = fc;
+      ref[l] = contact_constants(effective_modulus(Ei, nui, Ej, nuj), effective_shear_modulus(Ei, nui, Ej, nuj),
+                                 effective_radius(Ri, Rj), effective_mass(mi, mj));
+      Fc_ref[l] = cohesion_force(fc / 9.81, 9.81, 2.0 * effective_mass(mi, mj));
+    }
+    pair_constants_batch<W>(b);
+    for (int l = 0; l < W; ++l) {
+      CHECK(b.E_eff[l] == Approx(ref[l].E_eff).epsilon(1e-13));
+      CHECK(b.G_eff[l] == Approx(ref[l].G_eff).epsilon(1e-13));
+      CHECK(b.R_eff[l] == Approx(ref[l].R_eff).epsilon(1e-13));
+      CHECK(b.An[l] == Approx(ref[l].An).epsilon(1e-13));
+      CHECK(b.At[l] == Approx(ref[l].At).epsilon(1e-13));
+      CHECK(b.f_coh[l] == Approx(Fc_ref[l]).epsilon(1e-13).margin(1e-300));
+    }
+  }
+}

@@ -81,6 +81,51 @@ TEST_CASE("contact set equals brute force at every step across rebuilds", "[neig
   CHECK(sys.contact_count() > 0);
 }
 
+TEST_CASE("contact set equals brute force in a list of many blocks, and when radii grow between builds", "[neighbors]") {
+  // The contact loop sweeps each block of the list only up to the gap twice the largest
+  // displacement since the build (dem/system.cpp build_pairs). Grown radii void that bound until the
+  // next build: pairs apart at the build by less than the growth must still be found.
+  Mat m;
+  m.E = 2.52e8;
+  SECTION("a flowing box: many rebuilds") {
+    DemSystem sys = random_box(m, RollingModel::CDT, 2e-6, 3000, 0.42, 0.3, 13);
+    sys.settings.gravity = {0, 0, -9.81};
+    sys.settings.skin = 1.0e-4;
+    long mismatches = 0;
+    for (int s = 0; s < 300; ++s) {
+      sys.step();
+      if (s % 3 == 0) mismatches += sys.list_contacts() != sys.brute_force_contacts();  // O(n^2): every third
+    }
+    INFO("rebuilds: " << sys.rebuilds << ", pairs " << sys.pairs().size());
+    CHECK(sys.pairs().size() > 3 * 2048);  // several blocks
+    CHECK(sys.rebuilds >= 3);
+    CHECK(mismatches == 0);
+  }
+  SECTION("a nearly still box whose radii grow: one build, contacts made by the growth alone") {
+    // 1 mm/s moves a sphere 2 nm per step, so the displacement bound stays far below the 0.3 um
+    // each growth adds to a radius; the skin (100 um) is never used up, so no rebuild resets it.
+    DemSystem sys = random_box(m, RollingModel::CDT, 2e-6, 3000, 0.42, 1e-3, 17);
+    sys.settings.gravity = {0, 0, 0};
+    sys.settings.skin = 1.0e-4;
+    long mismatches = 0;
+    size_t contacts_before = 0;
+    for (int s = 0; s < 200; ++s) {
+      if (s == 20) contacts_before = sys.contact_count();
+      if (s >= 20 && s % 10 == 0) {
+        sys.begin_property_change();
+        for (size_t i = 0; i < sys.p.n_local; ++i) sys.p.radius[i] *= 1.0015;  // 0.15%, about 0.3 um
+        sys.sync_ghost_properties(true);
+      }
+      sys.step();
+      if (s >= 20) mismatches += sys.list_contacts() != sys.brute_force_contacts();
+    }
+    INFO("rebuilds: " << sys.rebuilds << ", contacts " << contacts_before << " -> " << sys.contact_count());
+    CHECK(sys.rebuilds == 1);
+    CHECK(sys.contact_count() > contacts_before + 100);  // the growth made contacts
+    CHECK(mismatches == 0);
+  }
+}
+
 TEST_CASE("a 2-thread run equals a 1-thread run bit for bit", "[determinism]") {
   auto run = [](int threads) {
     omp_set_num_threads(threads);
