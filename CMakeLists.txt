@@ -42,15 +42,13 @@ find_package(Catch2 2 REQUIRED)
 find_package(CLI11 QUIET)
 find_package(Git QUIET)
 
-set(GRANSOL_GIT_REV "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD
-    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE GRANSOL_GIT_REV
-    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(NOT GRANSOL_GIT_REV)
-    set(GRANSOL_GIT_REV "unknown")
-  endif()
-endif()
+# The revision recorded in each run's metadata, refreshed at every build (cmake/git_revision.cmake).
+set(GRANSOL_GIT_HEADER ${CMAKE_BINARY_DIR}/generated/git_revision.hpp)
+add_custom_target(gransol_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${GRANSOL_GIT_HEADER} -DGIT=${GIT_EXECUTABLE}
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_revision.cmake
+  BYPRODUCTS ${GRANSOL_GIT_HEADER}
+  COMMENT "git revision")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
