@@ -43,7 +43,8 @@ find_package(CLI11 QUIET)
 find_package(Git QUIET)
 
 # The revision recorded in each run's metadata, refreshed at every build (cmake/git_revision.cmake).
-set(GRANSOL_GIT_HEADER ${CMAKE_BINARY_DIR}/generated/git_revision.hpp)
+set(GRANSOL_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+set(GRANSOL_GIT_HEADER ${GRANSOL_GENERATED_DIR}/git_revision.hpp)
 add_custom_target(gransol_git_revision
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${GRANSOL_GIT_HEADER} -DGIT=${GIT_EXECUTABLE}
           -P ${CMAKE_SOURCE_DIR}/cmake/git_revision.cmake

@@ -3,7 +3,7 @@ add_library(gransol_app case.cpp checked_toml.cpp simulation.cpp bench.cpp mater
 target_include_directories(gransol_app PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(gransol_app PUBLIC gransol_dem gransol_io gransol_coupling gransol_analysis Eigen3::Eigen SUNDIALS::cvode_shared)
 target_compile_definitions(gransol_app PUBLIC GRANSOL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_include_directories(gransol_app PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_include_directories(gransol_app PRIVATE ${GRANSOL_GENERATED_DIR})
 add_dependencies(gransol_app gransol_git_revision)
 add_executable(gransol main.cpp)
 target_link_libraries(gransol PRIVATE gransol_app)

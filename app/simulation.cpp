@@ -15,10 +15,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "git_revision.hpp"  // generated at build time (cmake/git_revision.cmake)
-#ifndef GRANSOL_GIT_REV
-#define GRANSOL_GIT_REV "unknown"
-#endif
+#include "git_revision.hpp"  // GRANSOL_GIT_REV, generated at build time (cmake/git_revision.cmake)
 
 namespace gransol::app {
 

@@ -20,11 +20,12 @@ struct ContactBatch {
   double wix[W], wiy[W], wiz[W], wjx[W], wjy[W], wjz[W];
   double Ri[W], Rj[W];
   // the two bodies' compliances summed (1/Pa; contact_law.hpp normal_compliance, shear_compliance)
-  // and masses (kg): inputs of pair_constants_batch()
-  double cn_sum[W], ct_sum[W], mi[W], mj[W];
+  // and masses (kg), and the cohesion force per unit contact mass 2 m* (N/kg): inputs of
+  // pair_constants_batch()
+  double cn_sum[W], ct_sum[W], mi[W], mj[W], coh_per_mass[W];
   // per-pair constants (pair_constants_batch(), or set directly): Pa, Pa, m, kg^1/2 Pa^1/2 (x2)
   double E_eff[W], G_eff[W], R_eff[W], An[W], At[W];
-  // properties: -, -, -; f_coh is the cohesion force per unit contact mass 2 m* (N/kg)
+  // properties: -, -, -, cohesion force (N; contact_law.hpp cohesion_force())
   double beta[W], mu_s[W], mu_r[W], f_coh[W];
   // history (in/out): shear spring (m), EPSD2 rolling torque (N m)
   double sx[W], sy[W], sz[W], mx[W], my[W], mz[W];
@@ -36,8 +37,8 @@ struct ContactBatch {
 // E* of Eq. 3.2, G* of Eq. 3.3, R* of Eq. 2.14, m*) for each lane, from the two bodies'
 // compliances, radii and masses. Computed at every evaluation rather than stored per pair: a stored
 // record per pair is a cache miss per contact (the pairs that touch are a sparse fifth of the list),
-// while the inputs are per-particle arrays that stay in cache. The cohesion input f_coh (N/kg)
-// becomes the force F_c = f_coh 2 m* (N, contact_law.hpp cohesion_force()).
+// while the inputs are per-particle arrays that stay in cache. The cohesion force is
+// F_c = coh_per_mass 2 m* (N, contact_law.hpp cohesion_force()).
 template <int W>
 [[gnu::always_inline]] inline void pair_constants_batch(ContactBatch<W>& b) {
 #pragma omp simd
@@ -49,7 +50,7 @@ template <int W>
     b.R_eff[l] = b.Ri[l] * b.Rj[l] / (b.Ri[l] + b.Rj[l]);
     b.An[l] = std::sqrt(2.0 * E * m_eff);
     b.At[l] = std::sqrt(8.0 * G * m_eff);
-    b.f_coh[l] = b.f_coh[l] > 0 ? b.f_coh[l] * 2.0 * m_eff : 0.0;
+    b.f_coh[l] = b.coh_per_mass[l] > 0 ? b.coh_per_mass[l] * 2.0 * m_eff : 0.0;
   }
 }
 

@@ -72,14 +72,18 @@ void DemSystem::integrate_first_half() {
 }
 
 // ---------------------------------------------------------------- neighbour lists
-void DemSystem::check_rebuild() {
-  if (need_rebuild_) { rebuild(); return; }
-  const double lim = 0.25 * settings.skin * settings.skin;
+double DemSystem::max_displacement2_since_build() const {
   const size_t n = p.n_local;
   double d2max = 0;  // a max is exact in any order: the same for every thread count
 #pragma omp parallel for schedule(static) reduction(max : d2max) if (n > kMinParallel)
   for (size_t i = 0; i < n; ++i) d2max = std::max(d2max, norm2(p.pos[i] - p.pos_at_build[i]));
-  if (d2max > lim) rebuild();
+  return d2max;
+}
+
+void DemSystem::check_rebuild() {
+  if (need_rebuild_) { rebuild(); return; }
+  const double d2max = max_displacement2_since_build();
+  if (d2max > 0.25 * settings.skin * settings.skin) rebuild();
   else {
     max_disp_since_build_ = std::max(max_disp_since_build_, std::sqrt(d2max));
     update_ghosts();
@@ -272,7 +276,7 @@ void DemSystem::rebuild() {
   // start without history (as a contact that opened loses it).
   for (size_t k = 0; k < pairs_.size(); ++k) {
     if (old_pairs.empty()) break;
-    if (pair_gap_[k] >= 0) continue;
+    if (!in_front(k)) continue;
     find_pair(p.id[pairs_[k].a], p.id[owner(pairs_[k].b)], pair_shear_[k], pair_roll_[k]);
   }
   build_walls();
@@ -428,7 +432,7 @@ void DemSystem::build_pairs() {
     const uint32_t a = pairs_[k].a, b = owner(pairs_[k].b);
     ++part_off_[a + 1];
     ++part_off_[b + 1];
-    if (pair_gap_[k] < 0) { ++part_mid_[a]; ++part_mid_[b]; }
+    if (in_front(k)) { ++part_mid_[a]; ++part_mid_[b]; }
   }
   for (size_t i = 0; i < nl; ++i) {
     part_off_[i + 1] += part_off_[i];
@@ -437,7 +441,7 @@ void DemSystem::build_pairs() {
   part_pairs_.resize(part_off_[nl]);
   std::vector<uint32_t> fill_front(part_off_.begin(), part_off_.end() - 1), fill_tail(part_mid_);
   for (size_t k = 0; k < np; ++k) {
-    auto& fill = pair_gap_[k] < 0 ? fill_front : fill_tail;
+    auto& fill = in_front(k) ? fill_front : fill_tail;
     part_pairs_[fill[pairs_[k].a]++] = uint32_t(2 * k);
     part_pairs_[fill[owner(pairs_[k].b)]++] = uint32_t(2 * k + 1);
   }
@@ -445,7 +449,7 @@ void DemSystem::build_pairs() {
   // finds apart. The tail is apart at this build; rebuild() clears its history (restored by key),
   // restore_lists() flags the tail pairs whose history it restores.
   pair_touch_.assign(np, 0);
-  for (size_t k = 0; k < np; ++k) pair_touch_[k] = pair_gap_[k] < 0;
+  for (size_t k = 0; k < np; ++k) pair_touch_[k] = in_front(k);
 }
 
 uint32_t DemSystem::active_end(size_t bl) const {
@@ -545,7 +549,6 @@ void DemSystem::compute_forces() {
   double* __restrict od = pair_delta_.data();
   double* __restrict ofn = pair_fn_.data();
   unsigned char* __restrict tf = pair_touch_.data();
-  // Checked when the sweep runs (an insertion or outlet rebuilds the lists before it).
   const double coh = settings.cohesion_bond_number * std::sqrt(norm2(settings.gravity));  // F_c / m_c (N/kg)
 
   // Pairs in fixed chunks (so the work split never depends on the thread count): first a sweep
@@ -555,8 +558,8 @@ void DemSystem::compute_forces() {
   constexpr size_t kChunkPairs = 512;
   constexpr int kLanes = 8;
   constexpr bool kRollHistory = RM == RollingModel::EPSD2;  // only EPSD2 keeps a torque per contact
-  // Per block of the list (build_pairs), the pairs that may touch now: the front and the tail up
-  // to the gap 2 max|dx|; the rest cannot touch and is not read.
+  // Per block of the list (build_pairs), the pairs that may touch now (active_end): the front and
+  // the tail up to the gap 2 (max|dx| + max dR); the rest cannot touch and is not read.
   const size_t nblocks = block_active_end_.size();
   size_t n_active = 0;
   for (size_t bl = 0; bl < nblocks; ++bl) n_active += (block_active_end_[bl] = active_end(bl)) - bl * kBlockPairs;
@@ -611,7 +614,7 @@ void DemSystem::compute_forces() {
         bt.cn_sum[l] = cn[a] + cn[b]; bt.ct_sum[l] = ct[a] + ct[b];
         bt.mi[l] = m[a]; bt.mj[l] = m[b];
         contact_properties<VarT>(tab[mat[a] * nm + mat[b]], VarT ? 0.5 * (T[a] + T[b]) : 0.0, bt.beta[l], bt.mu_s[l], bt.mu_r[l]);
-        bt.f_coh[l] = coh;
+        bt.coh_per_mass[l] = coh;
         bt.sx[l] = shear[k].x; bt.sy[l] = shear[k].y; bt.sz[l] = shear[k].z;
         if constexpr (kRollHistory) { bt.mx[l] = roll[k].x; bt.my[l] = roll[k].y; bt.mz[l] = roll[k].z; }
       }
@@ -656,20 +659,16 @@ void DemSystem::compute_forces() {
     // Branch-free over the front: the partner side (bit 0 of the entry) picks the sign of F and
     // which torque; f + (-1 * F) is bitwise f - F. Over the tail the flag skips pairs apart: most
     // tail pairs are, so the branch predicts well (a test on every entry did not, session 6).
+    const auto add_pair = [&](uint32_t e) {
+      const uint32_t k = e >> 1, side = e & 1u;
+      const PairOut& o = po[k];
+      f += o.F * (1.0 - 2.0 * double(side));
+      tq += o.T[side];
+    };
     const uint32_t qm = mid[i], q1 = off[i + 1];
-    for (uint32_t q = off[i]; q < qm; ++q) {
-      const uint32_t e = pp[q], k = e >> 1, side = e & 1u;
-      const PairOut& o = po[k];
-      f += o.F * (1.0 - 2.0 * double(side));
-      tq += o.T[side];
-    }
-    for (uint32_t q = qm; q < q1; ++q) {
-      const uint32_t e = pp[q], k = e >> 1, side = e & 1u;
-      if (!tf[k]) continue;  // apart, or past its block's active end (never flagged since the build)
-      const PairOut& o = po[k];
-      f += o.F * (1.0 - 2.0 * double(side));
-      tq += o.T[side];
-    }
+    for (uint32_t q = off[i]; q < qm; ++q) add_pair(pp[q]);
+    for (uint32_t q = qm; q < q1; ++q)
+      if (tf[pp[q] >> 1]) add_pair(pp[q]);  // unflagged: apart, or past its block's active end
     const uint32_t c0 = woff[i], c1 = woff[i + 1];
     if (c1 > c0) {
       // Closest points first, then one contact per dedup group: faces win over edges/vertices; among
@@ -991,8 +990,7 @@ void DemSystem::restore_lists(const std::vector<HistoryRecord>& ph, const std::v
   for (size_t i = 0; i < p.n_local; ++i) p.pos[i] = cur[i];
   // The displacement bound of active_end() at the checkpoint's positions: every pair that
   // touched there lies inside it.
-  for (size_t i = 0; i < p.n_local; ++i)
-    max_disp_since_build_ = std::max(max_disp_since_build_, std::sqrt(norm2(p.pos[i] - p.pos_at_build[i])));
+  max_disp_since_build_ = std::max(max_disp_since_build_, std::sqrt(max_displacement2_since_build()));
   update_ghosts();
   removed.assign(p.n_local, 0);
   need_rebuild_ = false;

@@ -209,6 +209,8 @@ private:
   double max_growth_since_build_ = 0;  // m, max_i (R_i - R_i at build), running maximum
   std::vector<double> radius_at_build_;  // m, per local particle
   uint32_t active_end(size_t block) const;
+  bool in_front(size_t k) const { return pair_gap_[k] < 0; }  // pair k touched at the last build
+  double max_displacement2_since_build() const;  // m^2, max_i |x_i - x_i at build|^2
   std::vector<unsigned char> pair_touch_;  // per pair: touching at this evaluation (the sweep's flag)
 
   // Wall contact list (sorted by particle), history and results

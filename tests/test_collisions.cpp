@@ -251,7 +251,7 @@ TEST_CASE("the batch's pair constants equal Eq. 3.2, 3.3 and 2.14 from the scala
       b.ct_sum[l] = shear_compliance(Ei, nui) + shear_compliance(Ej, nuj);
       b.Ri[l] = Ri; b.Rj[l] = Rj; b.mi[l] = mi; b.mj[l] = mj;
       const double fc = P(rng) < 0.5 ? 0.0 : 9.81 * P(rng);  // N/kg
-      b.f_coh[l] = fc;
+      b.coh_per_mass[l] = fc;
       ref[l] = contact_constants(effective_modulus(Ei, nui, Ej, nuj), effective_shear_modulus(Ei, nui, Ej, nuj),
                                  effective_radius(Ri, Rj), effective_mass(mi, mj));
       Fc_ref[l] = cohesion_force(fc / 9.81, 9.81, 2.0 * effective_mass(mi, mj));
