@@ -275,6 +275,8 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     c.dem.max_overlap_fraction = s.num("max_overlap_fraction", 0.05, 0, 1, true);
     c.dem.check_every = int(s.integer("check_every", 100, 1, 1000000));
     c.dem.sort_every_rebuilds = int(s.integer("sort_every_rebuilds", 1, 1, 1000000));
+    // Steps within which an outlet's crossed particles are deleted (dem/system.hpp), -.
+    c.dem.outlet_delete_within_steps = int(s.integer("outlet_delete_within_steps", 1, 1, 1000000));
     c.dem.energy_growth_tolerance = s.num("energy_growth_tolerance", 0.05, 0, 1e6);
     // Simple cohesion (dem/contact_law.hpp cohesion_force): Bond number, - (0: none).
     c.dem.cohesion_bond_number = s.num("cohesion_bond_number", 0, 0, 1e3);

@@ -117,7 +117,7 @@ void Simulation::record_timeseries() {
   const auto [min, mout] = mass_in_out();
   row["t_s"] = sys_->time;
   row["step"] = double(sys_->step_count);
-  row["particles"] = double(sys_->p.n_local);
+  row["particles"] = double(sys_->particles_in_flow());
   row["mass_out_kg"] = mout;
   row["mass_in_kg"] = min;
   row["kinetic_energy_J"] = sys_->kinetic_energy();
@@ -314,6 +314,7 @@ void Simulation::write_checkpoint(const std::string& path) {
   for (size_t i = 0; i < n && i < sys_->removed.size(); ++i) rem[i] = sys_->removed[i];
   f.write("removed", rem);
   f.attr("rebuild_pending", sys_->lists_valid() ? 0.0 : 1.0);
+  f.attr("pending_removal_step", double(sys_->pending_removal_step()));
   f.attr("time_s", sys_->time);
   f.attr("step", double(sys_->step_count));
   f.attr("rebuilds", double(sys_->rebuilds));
@@ -380,6 +381,7 @@ void Simulation::read_checkpoint(const std::string& path) {
     for (size_t i = 0; i < n && i < rem.size(); ++i) sys_->removed[i] = char(rem[i]);
   }
   if (f.exists("removed") && f.read_attr_double("rebuild_pending") > 0) sys_->request_rebuild();
+  if (f.has_attr("pending_removal_step")) sys_->set_pending_removal_step(long(f.read_attr_double("pending_removal_step")));
   {
     auto t = f.read_doubles("outlet/t"), m = f.read_doubles("outlet/mass"), T = f.exists("outlet/temperature") ? f.read_doubles("outlet/temperature") : std::vector<double>(f.read_doubles("outlet/t").size(), 0.0);
     auto id = f.read_int64("outlet/id");

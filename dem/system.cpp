@@ -82,6 +82,12 @@ double DemSystem::max_displacement2_since_build() const {
 
 void DemSystem::check_rebuild() {
   if (need_rebuild_) { rebuild(); return; }
+  // Particles past an outlet are deleted at a rebuild, at the latest outlet_delete_within_steps
+  // steps after the first of them crossed (apply_outlets).
+  if (pending_removal_step_ >= 0 && step_count - pending_removal_step_ >= settings.outlet_delete_within_steps - 1) {
+    rebuild();
+    return;
+  }
   const double d2max = max_displacement2_since_build();
   if (d2max > 0.25 * settings.skin * settings.skin) rebuild();
   else {
@@ -289,6 +295,7 @@ void DemSystem::rebuild() {
         }
   for (size_t i = 0; i < p.n_local; ++i) p.pos_at_build[i] = p.pos[i];
   need_rebuild_ = false;
+  pending_removal_step_ = -1;
   timers.neighbor += since(t0);
 }
 
@@ -799,7 +806,9 @@ void DemSystem::apply_outlets() {
         break;
       }
   }
-  if (any) need_rebuild_ = true;
+  if (!any) return;
+  if (settings.outlet_delete_within_steps <= 1) need_rebuild_ = true;
+  else if (pending_removal_step_ < 0) pending_removal_step_ = step_count;
 }
 
 void DemSystem::stability_check() {
@@ -857,19 +866,24 @@ void DemSystem::stability_check() {
 }
 
 // ---------------------------------------------------------------- observables
+// The energies count the particles in the flow: one past an outlet left the ledger when it
+// crossed (apply_outlets books its energy out) even while it awaits deletion.
 double DemSystem::kinetic_energy() const {
   double e = 0;
-  for (size_t i = 0; i < p.n_local; ++i) e += 0.5 * p.mass[i] * norm2(p.vel[i]);
+  for (size_t i = 0; i < p.n_local; ++i)
+    if (!crossed(i)) e += 0.5 * p.mass[i] * norm2(p.vel[i]);
   return e;
 }
 double DemSystem::rotational_energy() const {
   double e = 0;
-  for (size_t i = 0; i < p.n_local; ++i) e += 0.5 / p.inv_inertia[i] * norm2(p.omega[i]);
+  for (size_t i = 0; i < p.n_local; ++i)
+    if (!crossed(i)) e += 0.5 / p.inv_inertia[i] * norm2(p.omega[i]);
   return e;
 }
 double DemSystem::potential_energy_gravity() const {
   double e = 0;
-  for (size_t i = 0; i < p.n_local; ++i) e -= p.mass[i] * dot(settings.gravity, p.pos[i]);
+  for (size_t i = 0; i < p.n_local; ++i)
+    if (!crossed(i)) e -= p.mass[i] * dot(settings.gravity, p.pos[i]);
   return e;
 }
 double DemSystem::elastic_energy() {
@@ -879,12 +893,13 @@ double DemSystem::elastic_energy() {
   for (size_t k = 0; k < pairs_.size(); ++k) {
     if (pair_delta_[k] <= 0) continue;
     const uint32_t a = pairs_[k].a, b = pairs_[k].b;
+    if (crossed(a) || crossed(owner(b))) continue;
     e += hertz_energy(1.0 / (p.compl_n[a] + p.compl_n[b]), effective_radius(p.radius[a], p.radius[b]), pair_delta_[k]);
     e -= coh * 2.0 * p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]) * pair_delta_[k];  // cohesion potential
   }
   for (size_t i = 0; i < p.n_local; ++i)
     for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
-      if (wall_delta_[c] > 0)
+      if (wall_delta_[c] > 0 && !crossed(i))
         e += hertz_energy(1.0 / (p.compl_n[i] + wall_compl_n[wall_elem_[c]]), p.radius[i], wall_delta_[c]) -
              coh * p.mass[i] * wall_delta_[c];
   return e;

@@ -43,6 +43,13 @@ struct DemSettings {
   int check_every = 100;     // steps between stability checks
   double max_overlap_fraction = 0.05;  // of the smaller radius
   int sort_every_rebuilds = 1;         // spatial sort at every n-th rebuild
+  // Steps within which a particle past an outlet is deleted (>= 1). It is recorded (time, mass,
+  // state) and leaves the energy and enthalpy ledgers at the step it crosses; the deletion itself
+  // needs a list rebuild. 1: rebuild at the next step (a fast outflow then rebuilds the lists
+  // every few steps: 75% of the run time in the Table 2.3 quick case, session 8). N > 1: delete
+  // at the next rebuild the flow needs anyway, at the latest N steps after the first crossing; in
+  // between the crossed particle moves on past the outlet and still touches its neighbours.
+  int outlet_delete_within_steps = 1;
   double cohesion_bond_number = 0;  // -, Bo of cohesion_force() (0: no cohesion)
   double drag_viscosity = 0;        // Pa s, still-air drag (drag_force_schiller_naumann; 0: no drag)
   double drag_gas_density = 0;      // kg/m3
@@ -160,6 +167,15 @@ public:
   std::vector<std::pair<int64_t, int64_t>> list_contacts() const;
   double max_radius() const;
   std::vector<char> removed;  // per local particle: marked for deletion by an outlet
+  bool crossed(size_t i) const { return i < removed.size() && removed[i]; }
+  size_t particles_in_flow() const {  // local particles not past an outlet
+    size_t n = 0;
+    for (size_t i = 0; i < p.n_local; ++i) n += !crossed(i);
+    return n;
+  }
+  // Outlet crossings awaiting deletion (DemSettings::outlet_delete_within_steps); a checkpoint keeps it.
+  long pending_removal_step() const { return pending_removal_step_; }
+  void set_pending_removal_step(long s) { pending_removal_step_ = s; }
 
 private:
   template <RollingModel RM, bool VarT> void compute_forces();
@@ -182,6 +198,7 @@ private:
   bool forces_valid_ = false;
   bool do_kick_ = true;
   mutable double last_max_overlap_ = 0;
+  long pending_removal_step_ = -1;  // step of the first outlet crossing not yet deleted (-1: none)
   bool need_rebuild_ = true;
   int rebuilds_since_sort_ = 0;
   double cell_size_ = 0;

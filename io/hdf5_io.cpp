@@ -174,6 +174,8 @@ double H5File::read_attr_double(const std::string& name) const {
   return v;
 }
 
+bool H5File::has_attr(const std::string& name) const { return H5Aexists(id_, name.c_str()) > 0; }
+
 std::string hdf5_version() {
   unsigned a, b, c;
   H5get_libversion(&a, &b, &c);

@@ -37,6 +37,7 @@ public:
   std::string read_string(const std::string& name) const;
   std::string read_attr_string(const std::string& name) const;
   double read_attr_double(const std::string& name) const;
+  bool has_attr(const std::string& name) const;  // on the root group
 
 private:
   H5File() = default;

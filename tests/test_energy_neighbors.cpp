@@ -3,6 +3,7 @@
 #include "dem_fixture.hpp"
 #include <catch2/catch.hpp>
 #include <omp.h>
+#include <map>
 #include <random>
 
 using namespace gransol::test;
@@ -227,4 +228,53 @@ TEST_CASE("the energy check books periodic wraps along gravity (no false alarm, 
   // Energy put in by hand between checks is still caught with the same wraps going on.
   sys.p.vel[0].x *= 1.5;
   CHECK_THROWS_AS(sys.run(20), InstabilityError);
+}
+
+TEST_CASE("outlet: a crossed particle is recorded at its crossing step, leaves the energy ledger at once and is deleted within outlet_delete_within_steps", "[outlet]") {
+  // Twenty spheres, far apart (no contacts, no gravity), fly in +x at staggered speeds through an
+  // outlet plane at x = 0: particle k crosses it when its x_k(t) = x0 + v_k t passes 0.
+  Mat m;
+  const double dt = 1e-6, R = 2e-4;
+  for (int D : {1, 7, 50}) {
+    DemSystem sys = make_system(m, RollingModel::None, dt);
+    sys.settings.skin = 1e-2;  // no rebuild for displacement within the 3 ms: only crossings rebuild
+    sys.settings.outlet_delete_within_steps = D;
+    sys.outlets.push_back({{0, 0, 0}, {1, 0, 0}, "out"});
+    std::vector<double> v;
+    for (int k = 0; k < 20; ++k) {
+      v.push_back(0.5 + 0.05 * k);
+      add_sphere(sys, m, R, {-1e-3, 0.002 * k, 0}, {v.back(), 0, 0});
+    }
+    long max_age = 0;
+    std::map<int64_t, long> crossed_at;
+    for (long s = 1; s <= 3000; ++s) {
+      sys.step();
+      // Every crossed particle is still in the system for at most D steps.
+      for (size_t i = 0; i < sys.p.n_local; ++i)
+        if (sys.crossed(i)) {
+          auto it = crossed_at.emplace(sys.p.id[i], s).first;
+          max_age = std::max(max_age, s - it->second);
+        }
+      // The energy ledger counts only the particles not yet past the outlet.
+      double ke = 0;
+      for (size_t i = 0; i < sys.p.n_local; ++i)
+        if (!sys.crossed(i)) ke += 0.5 * sys.p.mass[i] * norm2(sys.p.vel[i]);
+      REQUIRE(sys.kinetic_energy() == Approx(ke).margin(1e-30));
+    }
+    INFO("D = " << D);
+    CHECK(max_age <= D - 1);
+    if (D > 1) CHECK(max_age == D - 1);  // the first of a batch waits the full bound here (no other rebuild)
+    REQUIRE(sys.outlet_events.size() == 20);
+    CHECK(sys.p.n_local == 0);
+    for (const auto& e : sys.outlet_events) {
+      // Recorded at the end of the step in which x = -1 mm + v t passes 0.
+      const double vk = e.vel.x;
+      const double t_cross = 1e-3 / vk;
+      CHECK(e.t >= t_cross - 1e-12);
+      CHECK(e.t < t_cross + dt + 1e-12);
+    }
+    // Fewer rebuilds when crossings share them: each crossing rebuilds with D = 1.
+    if (D == 1) CHECK(sys.rebuilds >= 20);
+    if (D == 50) CHECK(sys.rebuilds < 20);
+  }
 }

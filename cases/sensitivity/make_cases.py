@@ -8,8 +8,13 @@ particle-wall properties equal the particle-particle set; no rolling friction; t
 a 20 mm long box across the width, topped up every 10 ms to the volume fraction that carries
 1.20 kg/s at 1 m/s; walls frictionless at the sides. Observable: mean velocity magnitude in the
 region of interest x in [200, 300] mm once steady.
-full: the whole 80 mm width, real E. quick: an 8 mm periodic strip of the width (the thesis's own
-Chapter 2 reduction), E / 100, the first 150 mm of the plane, region of interest [100, 150] mm.
+full: the whole 80 mm width, real E, region of interest x in [200, 300] mm.
+quick (session 8): a 4 mm periodic strip of the width, E / 1000, the first 70 mm of the plane,
+region of interest x in [35, 65] mm, 0.16 s (steady from about 0.09 s); one time step (1.25 us,
+<= 20% of the Rayleigh time of every variant) for all variants so dt is not a confounder. A quick
+run costs about 6 core-minutes.
+Both: a particle past the outlet is deleted within 100 us (contact.outlet_delete_within_steps):
+deleting each one at the next step rebuilt the lists every few steps (75% of the run time).
 """
 import os
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -22,24 +27,26 @@ VARIANTS = [("control", {})] + [
 def write(fid, name, over):
     p = dict(CONTROL, **over)
     quick = fid == "quick"
-    width = 0.008 if quick else 0.080
-    length = 0.150 if quick else 0.410
-    Es = 1e-2 if quick else 1.0
-    # 1.20 kg/s over 80 mm; the quick strip gets its share.
-    mdot = 1.20 * width / 0.080
-    # volume fraction of a 20 mm box refreshed every 10 ms that delivers mdot: phi = mdot dt / (rho V)
-    V = 0.020 * width * 0.004
-    phi = min(0.55, mdot * 0.010 / (3270 * V))
+    width = 0.004 if quick else 0.080
+    length = 0.070 if quick else 0.410
+    Es = 1e-3 if quick else 1.0
+    # The inlet: a box 20 mm long and 8.5 mm tall (z 0.5-9.0 mm) across the width, its particles
+    # moving at 1 m/s down the slope, topped up to phi every 10 ms. Particles cross it at about
+    # 1 m/s, so it delivers mdot = phi rho v A (A = width x 8.5 mm): phi = 0.524 gives 1.20 kg/s
+    # over the 80 mm width, as Table 2.3's study was fed (measured on the quick control: 0.55 gave
+    # 126 g/s per 8 mm, i.e. 1.26 kg/s full width).
+    phi = 0.524
     L = [f"# Table 2.3 sensitivity study, {fid}: {name}. Written by make_cases.py.",
-         "[run]", f'name = "sensitivity_{fid}_{name}"', f"duration_s = {0.4 if quick else 3.0}",
-         f"dt_s = {5e-7 if quick else 2e-8}", "seed = 1",
-         "[output]", "timeseries_interval_s = 0.01", "snapshot_interval_s = 0.05",
+         "[run]", f'name = "sensitivity_{fid}_{name}"', f"duration_s = {0.16 if quick else 3.0}",
+         f"dt_s = {1.25e-6 if quick else 2e-8}", "seed = 1",
+         "[output]", "timeseries_interval_s = 0.01", f"snapshot_interval_s = {0.01 if quick else 0.05}",
          "[materials]", f"E_scale = {Es}",
          "[materials.define.sens_particle]", f"E_Pa = {p['E']:.6g}", f"nu = {p['nu']:.6g}", "density_kg_m3 = 3270.0",
          "[materials.define.sens_wall]", f"E_Pa = {p['E']:.6g}", f"nu = {p['nu']:.6g}", "density_kg_m3 = 3270.0",
          '[materials.pair."sens_particle:sens_particle"]', f"e = {p['e']:.6g}", f"mu_s = {p['mu_s']:.6g}", "mu_r = 0.0",
          '[materials.pair."sens_particle:sens_wall"]', f"e = {p['e']:.6g}", f"mu_s = {p['mu_s']:.6g}", "mu_r = 0.0",
-         "[contact]", 'rolling = "none"', f"skin_m = {0.25 * p['d']:.6g}",
+         "[contact]", 'rolling = "none"', f"skin_m = {(0.5 if quick else 0.25) * p['d']:.6g}",
+         f"outlet_delete_within_steps = {100 if quick else 5000}",
          "[domain]", "lo_m = [-0.001, 0.0, -0.001]", f"hi_m = [{length + 0.01}, {width}, 0.05]",
          f"periodic = [false, {'true' if quick else 'false'}, false]", "incline_deg = 31.0",
          "[[wall]]", 'name = "plane"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [0.0, 0.0, 1.0]",
@@ -47,7 +54,7 @@ def write(fid, name, over):
     if not quick:
         L += ["[[wall]]", 'name = "side_left"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [0.0, 1.0, 0.0]",
               "[[wall]]", 'name = "side_right"', 'type = "plane"', 'material = "sens_wall"', f"origin_m = [0.0, {width}, 0.0]", "normal = [0.0, -1.0, 0.0]"]
-    L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.0045]",
+    L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
           f"phi = {phi:.4f}", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01", 'material = "sens_particle"', f"diameter_m = {p['d']:.6g}",
           "[[outlet]]", f"origin_m = [{length}, 0.0, 0.0]", "normal = [1.0, 0.0, 0.0]"]
     with open(os.path.join(HERE, f"{fid}_{name}.toml"), "w") as f:
