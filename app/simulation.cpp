@@ -171,17 +171,28 @@ void Simulation::write_snapshot() {
   char name[64];
   std::snprintf(name, sizeof name, "snap_%06d.h5", snapshot_index_);
   auto f = io::H5File::create(opt_.out_dir + "/snapshots/" + name);
-  const size_t n = sys_->p.n_local;
+  // The particles in the flow: one past an outlet that awaits deletion
+  // (contact.outlet_delete_within_steps) is in mass_out.csv already, not in the snapshot.
   auto& p = sys_->p;
-  f.write("id", std::vector<int64_t>(p.id.begin(), p.id.begin() + n));
-  f.write("type", std::vector<int32_t>(p.material.begin(), p.material.begin() + n));
-  f.write("radius", std::vector<double>(p.radius.begin(), p.radius.begin() + n));
-  f.write("mass", std::vector<double>(p.mass.begin(), p.mass.begin() + n));
-  f.write("position", std::vector<Vec3>(p.pos.begin(), p.pos.begin() + n));
-  f.write("velocity", std::vector<Vec3>(p.vel.begin(), p.vel.begin() + n));
-  f.write("angular_velocity", std::vector<Vec3>(p.omega.begin(), p.omega.begin() + n));
-  f.write("temperature", std::vector<double>(p.temperature.begin(), p.temperature.begin() + n));
-  for (auto& [k, v] : p.extra) f.write(k, std::vector<double>(v.begin(), v.begin() + n));
+  std::vector<size_t> keep;
+  keep.reserve(p.n_local);
+  for (size_t i = 0; i < p.n_local; ++i)
+    if (!sys_->crossed(i)) keep.push_back(i);
+  const size_t n = keep.size();
+  auto pick = [&](const auto& v) {
+    std::vector<std::decay_t<decltype(v[0])>> out(n);
+    for (size_t k = 0; k < n; ++k) out[k] = v[keep[k]];
+    return out;
+  };
+  f.write("id", pick(p.id));
+  f.write("type", pick(p.material));
+  f.write("radius", pick(p.radius));
+  f.write("mass", pick(p.mass));
+  f.write("position", pick(p.pos));
+  f.write("velocity", pick(p.vel));
+  f.write("angular_velocity", pick(p.omega));
+  f.write("temperature", pick(p.temperature));
+  for (auto& [k, v] : p.extra) f.write(k, pick(v));
   f.attr("time_s", sys_->time);
   f.attr("step", double(sys_->step_count));
   f.attr("metadata", metadata_json());
@@ -481,7 +492,7 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
   const auto [min, mout] = mass_in_out();
   s["t_end_s"] = sys_->time;
   s["steps"] = double(sys_->step_count);
-  s["particles_end"] = double(sys_->p.n_local);
+  s["particles_end"] = double(sys_->particles_in_flow());
   s["mass_out_kg"] = mout;
   s["mass_in_kg"] = min;
   s["rebuilds"] = double(sys_->rebuilds);

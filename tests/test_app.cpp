@@ -4,6 +4,7 @@
 #include "coupling/thermal_coupling.hpp"
 #include "io/hdf5_io.hpp"
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -244,6 +245,95 @@ TEST_CASE("restart from a checkpoint equals the uninterrupted run bit for bit", 
   REQUIRE(replaced.run() == 0);
   CHECK_FALSE(fs::exists(base / "a/snapshots/snap_000099.h5"));
   CHECK_FALSE(fs::exists(base / "a/checkpoints/checkpoint.h5"));
+  fs::remove_all(base);
+}
+
+TEST_CASE("outlet deletion within N steps: restart bit for bit, snapshots and summary hold only the particles in the flow", "[outputs][restart][outlet]") {
+  // A short flow down a 30 degree strip through an outlet at x = 8 mm; crossed particles are
+  // deleted within 40 steps (contact.outlet_delete_within_steps), so some await deletion at the
+  // checkpoint and at the snapshots.
+  const fs::path base = fs::temp_directory_path() / ("gransol_outlet_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  const std::string text = R"([run]
+name = "outflow"
+duration_s = 0.03
+dt_s = 5e-7
+seed = 5
+[output]
+timeseries_interval_s = 0.002
+snapshot_interval_s = 0.001
+checkpoint_interval_s = 0.017
+[materials]
+E_scale = 1e-3
+[contact]
+rolling = "cdt"
+skin_m = 1e-4
+outlet_delete_within_steps = 40
+[domain]
+lo_m = [-0.001, 0.0, -0.001]
+hi_m = [0.01, 0.003, 0.01]
+periodic = [false, true, false]
+incline_deg = 30.0
+[[wall]]
+type = "plane"
+material = "alumina_board"
+origin_m = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+[[wall]]
+type = "plane"
+material = "alumina_board"
+origin_m = [0.0, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+[[insert]]
+lo_m = [0.0003, 0.0, 0.0003]
+hi_m = [0.004, 0.003, 0.0025]
+phi = 0.4
+velocity_m_s = [0.6, 0.0, 0.0]
+period_s = 0.005
+material = "carbobead_cp"
+distribution = "table3_8_region1"
+[[outlet]]
+origin_m = [0.008, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+)";
+  auto run = [&](const std::string& dir, const std::string& restart) {
+    RunOptions o;
+    o.out_dir = (base / dir).string();
+    o.quiet = true;
+    o.restart = restart;
+    Simulation s(load_case_text(text, "outflow.toml"), o);
+    REQUIRE(s.run() == 0);
+  };
+  run("a", "");
+  auto ck = io::H5File::open_read((base / "a/checkpoints/checkpoint.h5").string());
+  const auto rem = ck.read_int32("removed");
+  int pending = 0;
+  for (int r : rem) pending += r;
+  INFO("crossed particles awaiting deletion at the checkpoint: " << pending);
+  CHECK(pending > 0);  // the checkpoint falls inside a pending window, so the restart must restore it
+  run("b", (base / "a/checkpoints/checkpoint.h5").string());
+  auto fa = io::H5File::open_read((base / "a/checkpoints/final.h5").string());
+  auto fb = io::H5File::open_read((base / "b/checkpoints/final.h5").string());
+  CHECK(fa.read_int64("id") == fb.read_int64("id"));
+  const auto xa = fa.read_vec3("position"), xb = fb.read_vec3("position");
+  REQUIRE(xa.size() == xb.size());
+  bool same = true;
+  for (size_t i = 0; i < xa.size(); ++i) same = same && xa[i] == xb[i];
+  CHECK(same);
+  auto slurp = [](const fs::path& f) { std::ifstream i(f); return std::string((std::istreambuf_iterator<char>(i)), {}); };
+  CHECK(slurp(base / "a/mass_out.csv") == slurp(base / "b/mass_out.csv"));
+  CHECK(slurp(base / "a/timeseries.csv") == slurp(base / "b/timeseries.csv"));
+  // The flow reached the outlet, and no snapshot holds a particle past it.
+  const auto mout = slurp(base / "a/mass_out.csv");
+  CHECK(std::count(mout.begin(), mout.end(), '\n') > 50);
+  int past = 0, snaps = 0;
+  for (auto& e : fs::directory_iterator(base / "a/snapshots")) {
+    auto f = io::H5File::open_read(e.path().string());
+    for (const auto& x : f.read_vec3("position")) past += x.x > 0.008;
+    ++snaps;
+  }
+  CHECK(snaps == 31);
+  CHECK(past == 0);
   fs::remove_all(base);
 }
 
