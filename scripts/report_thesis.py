@@ -18,8 +18,8 @@ ap = argparse.ArgumentParser()
 ap.add_argument("root", nargs="?", default="runs")
 ap.add_argument("out", nargs="?", default="docs/report")
 ap.add_argument("--sensitivity", help="directory of Table 2.3 quick runs named quick_<variant>_s<seed>")
-ap.add_argument("--roi", type=float, nargs=2, default=[0.050, 0.090], help="region of interest in x, m")
-ap.add_argument("--from", dest="t0", type=float, default=0.15, help="start of the averaging window, s")
+ap.add_argument("--roi", type=float, nargs=2, default=[0.035, 0.065], help="region of interest in x, m")
+ap.add_argument("--from", dest="t0", type=float, default=0.09, help="start of the averaging window, s")
 ap.add_argument("--incline", help="directory of Chapter 3 quick runs named <T>C_P<period>[_s<seed>] (e.g. /work/runs/incq)")
 ap.add_argument("--incline-scale", type=float, default=0, help="mass-flow scale if the runs' case.toml lacks output.mass_flow_scale")
 ap.add_argument("--incline-until", type=float, default=0, help="compare the incline runs as if each ended at this time, s")
@@ -148,6 +148,29 @@ if sens:
     lines += ["", "Per seed V, m/s (window sd over the snapshots in brackets): " + "; ".join(
         f"{n}: " + ", ".join(f"{sens[n]['seeds'][k]:.4f} ({sens[n]['window_sd'][k]:.4f})" for k in sorted(sens[n]["seeds"]))
         for n in TABLE_2_3 if n in sens), ""]
+    # The less-reduced check (docs/cases/sensitivity.md): the plane twice as long (140 mm), seed 1,
+    # control and mu_s - 20%, averaged over its own steady window from 0.16 s; the quick ROI and
+    # one 70 mm further down.
+    chk = {}
+    for name in ("control", "mu_s_minus20"):
+        d = os.path.join(args.sensitivity, f"check_L140_{name}_s1")
+        if os.path.exists(os.path.join(d, "summary.json")) and json.load(open(os.path.join(d, "summary.json"))).get("status") == "completed":
+            for roi in ((args.roi[0], args.roi[1]), (args.roi[0] + 0.070, args.roi[1] + 0.070)):
+                win = [v for t, v in roi_series(d, *roi) if t >= 0.16 - 1e-9]
+                chk[(name, roi)] = float(np.nanmean(win)) if win else None
+    if len(chk) == 4:
+        rois = sorted({r for _, r in chk})
+        lines += ["", "**The quick form against a less-reduced run** (seed 1, the plane 140 mm long instead of 70, t 0.16-0.24 s):", "",
+                  "| region of interest | V control, m/s | V mu_s - 20%, m/s | change |", "| --- | --- | --- | --- |"]
+        for r in rois:
+            c, m_ = chk[("control", r)], chk[("mu_s_minus20", r)]
+            lines.append(f"| x in [{r[0]*1e3:.0f}, {r[1]*1e3:.0f}] mm | {c:.4f} | {m_:.4f} | {100 * (m_ / c - 1):+.2f}% |")
+        q = sens.get("control", {}).get("seeds", {}).get(1)
+        if q:
+            lines += ["", f"The 70 mm quick control (seed 1) gives V = {q:.4f} m/s in the same region: the longer plane moves it by "
+                      f"{100 * (chk[('control', rois[0])] / q - 1):+.2f}%."]
+        json.dump({f"{n} x {r[0]:.3f}-{r[1]:.3f} m": v for (n, r), v in chk.items()},
+                  open(os.path.join(OUT, "sensitivity_check_L140.json"), "w"), indent=1)
     json.dump({n: {"V_m_s": e.get("V"), "change_pct": e.get("change_pct"), "change_se_pct": e.get("change_se_pct"),
                    "per_seed_V_m_s": e["seeds"], "thesis_V_m_s": TABLE_2_3[n][0], "thesis_change_pct": TABLE_2_3[n][1]}
                for n, e in sens.items()}, open(os.path.join(OUT, "sensitivity_quick.json"), "w"), indent=1)

@@ -249,9 +249,12 @@ TEST_CASE("restart from a checkpoint equals the uninterrupted run bit for bit", 
 }
 
 TEST_CASE("outlet deletion within N steps: restart bit for bit, snapshots and summary hold only the particles in the flow", "[outputs][restart][outlet]") {
-  // A short flow down a 30 degree strip through an outlet at x = 8 mm; crossed particles are
-  // deleted within 40 steps (contact.outlet_delete_within_steps), so some await deletion at the
-  // checkpoint and at the snapshots.
+  // A short flow down a 30 degree strip through an outlet at x = 8 mm. Crossed particles wait for
+  // the next rebuild, at most 300 steps (contact.outlet_delete_within_steps); a 0.3 mm skin makes
+  // the flow's own rebuilds rarer than that, so the bound (and the pending step a checkpoint
+  // keeps) decides when they go, and most of the time some await deletion. Whether one does at a given checkpoint
+  // depends on the chaotic flow and so on the build (FMA contraction): the test tries checkpoint
+  // times until it finds one inside a pending window.
   const fs::path base = fs::temp_directory_path() / ("gransol_outlet_" + std::to_string(::getpid()));
   fs::remove_all(base);
   const std::string text = R"([run]
@@ -262,13 +265,12 @@ seed = 5
 [output]
 timeseries_interval_s = 0.002
 snapshot_interval_s = 0.001
-checkpoint_interval_s = 0.017
 [materials]
 E_scale = 1e-3
 [contact]
 rolling = "cdt"
-skin_m = 1e-4
-outlet_delete_within_steps = 40
+skin_m = 3e-4
+outlet_delete_within_steps = 300
 [domain]
 lo_m = [-0.001, 0.0, -0.001]
 hi_m = [0.01, 0.003, 0.01]
@@ -296,21 +298,27 @@ distribution = "table3_8_region1"
 origin_m = [0.008, 0.0, 0.0]
 normal = [1.0, 0.0, 0.0]
 )";
+  std::string ckpt_set;
   auto run = [&](const std::string& dir, const std::string& restart) {
     RunOptions o;
     o.out_dir = (base / dir).string();
     o.quiet = true;
+    o.overwrite = true;
     o.restart = restart;
-    Simulation s(load_case_text(text, "outflow.toml"), o);
+    Simulation s(load_case_text(text, "outflow.toml", {ckpt_set}), o);
     REQUIRE(s.run() == 0);
   };
-  run("a", "");
-  auto ck = io::H5File::open_read((base / "a/checkpoints/checkpoint.h5").string());
-  const auto rem = ck.read_int32("removed");
   int pending = 0;
-  for (int r : rem) pending += r;
-  INFO("crossed particles awaiting deletion at the checkpoint: " << pending);
-  CHECK(pending > 0);  // the checkpoint falls inside a pending window, so the restart must restore it
+  for (double tc : {0.017, 0.0177, 0.0184, 0.0191, 0.0198, 0.0205, 0.0212, 0.0219}) {
+    ckpt_set = "output.checkpoint_interval_s=" + std::to_string(tc);
+    run("a", "");
+    auto ck = io::H5File::open_read((base / "a/checkpoints/checkpoint.h5").string());
+    pending = 0;
+    for (int r : ck.read_int32("removed")) pending += r;
+    if (pending > 0) break;
+  }
+  INFO("crossed particles awaiting deletion at the checkpoint: " << pending << " (" << ckpt_set << ")");
+  REQUIRE(pending > 0);  // the checkpoint falls inside a pending window, so the restart must restore it
   run("b", (base / "a/checkpoints/checkpoint.h5").string());
   auto fa = io::H5File::open_read((base / "a/checkpoints/final.h5").string());
   auto fb = io::H5File::open_read((base / "b/checkpoints/final.h5").string());
