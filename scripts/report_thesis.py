@@ -168,7 +168,7 @@ if sens:
         q = sens.get("control", {}).get("seeds", {}).get(1)
         if q:
             lines += ["", f"The 70 mm quick control (seed 1) gives V = {q:.4f} m/s in the same region: the longer plane moves it by "
-                      f"{100 * (chk[('control', rois[0])] / q - 1):+.2f}%."]
+                      f"{100 * (chk[('control', rois[0])] / q - 1):+.2f}%.", ""]
         json.dump({f"{n} x {r[0]:.3f}-{r[1]:.3f} m": v for (n, r), v in chk.items()},
                   open(os.path.join(OUT, "sensitivity_check_L140.json"), "w"), indent=1)
     json.dump({n: {"V_m_s": e.get("V"), "change_pct": e.get("change_pct"), "change_se_pct": e.get("change_se_pct"),
