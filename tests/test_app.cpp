@@ -252,9 +252,9 @@ TEST_CASE("outlet deletion within N steps: restart bit for bit, snapshots and su
   // A short flow down a 30 degree strip through an outlet at x = 8 mm. Crossed particles wait for
   // the next rebuild, at most 300 steps (contact.outlet_delete_within_steps); a 0.3 mm skin makes
   // the flow's own rebuilds rarer than that, so the bound (and the pending step a checkpoint
-  // keeps) decides when they go, and most of the time some await deletion. Whether one does at a given checkpoint
-  // depends on the chaotic flow and so on the build (FMA contraction): the test tries checkpoint
-  // times until it finds one inside a pending window.
+  // keeps) decides when they go, and most of the time some await deletion. Whether one does at a
+  // given checkpoint depends on the chaotic flow and so on the build (FMA contraction): the test
+  // tries checkpoint times until it finds one inside a pending window.
   const fs::path base = fs::temp_directory_path() / ("gransol_outlet_" + std::to_string(::getpid()));
   fs::remove_all(base);
   const std::string text = R"([run]

@@ -240,11 +240,7 @@ TEST_CASE("outlet: a crossed particle is recorded at its crossing step, leaves t
     sys.settings.skin = 1e-2;  // no rebuild for displacement within the 3 ms: only crossings rebuild
     sys.settings.outlet_delete_within_steps = D;
     sys.outlets.push_back({{0, 0, 0}, {1, 0, 0}, "out"});
-    std::vector<double> v;
-    for (int k = 0; k < 20; ++k) {
-      v.push_back(0.5 + 0.05 * k);
-      add_sphere(sys, m, R, {-1e-3, 0.002 * k, 0}, {v.back(), 0, 0});
-    }
+    for (int k = 0; k < 20; ++k) add_sphere(sys, m, R, {-1e-3, 0.002 * k, 0}, {0.5 + 0.05 * k, 0, 0});
     long max_age = 0;
     std::map<int64_t, long> crossed_at;
     for (long s = 1; s <= 3000; ++s) {
