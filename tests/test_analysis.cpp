@@ -7,6 +7,7 @@
 #include "app/case.hpp"
 #include "app/effects.hpp"
 #include <catch2/catch.hpp>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -278,7 +279,7 @@ TEST_CASE("effects: overlays on the diagnosis baseline, and what does not apply"
 }
 
 TEST_CASE("effects: a user overlay file is read and checked", "[analysis][effects][badinput]") {
-  const std::string p = "test_user_effect.toml";
+  const std::string p = (std::filesystem::temp_directory_path() / "gransol_test_user_effect.toml").string();
   { std::ofstream f(p); f << "[effect]\nname = \"stiffer\"\nset = [\"materials.E_scale={s}\"]\nstrength_levels = [1e-4, 2e-4]\n"; }
   const auto e = app::read_effect_file(p);
   CHECK(e.name == "stiffer");
@@ -287,6 +288,7 @@ TEST_CASE("effects: a user overlay file is read and checked", "[analysis][effect
   CHECK_THROWS_WITH(app::read_effect_file(p), Catch::Contains("is not key=value"));
   { std::ofstream f(p); f << "[effect]\nname = \"x\"\nsett = [\"a.b=1\"]\n"; }
   CHECK_THROWS_WITH(app::read_effect_file(p), Catch::Contains("sett"));
+  std::filesystem::remove(p);
 }
 
 TEST_CASE("gap: design power predicts detection and confusion rates (Monte Carlo)", "[analysis][gap][power]") {
