@@ -83,9 +83,12 @@ double section_value(const Snapshot& s, const Observation& o, const ObservableSe
   auto surface = [&](size_t i) { return s.pos[i][up] + s.radius[i] > top[key(i)] - 2 * s.radius[i]; };
   const std::string& ob = o.observable;
   double sum = 0, w = 0;
-  if (ob == "surface_velocity" || ob == "surface_temperature") {
+  if (ob == "surface_velocity" || ob == "surface_temperature" || ob == "surface_diameter") {
     for (size_t i : in)
-      if (surface(i)) { sum += ob == "surface_velocity" ? norm(s.vel[i]) : s.T[i]; w += 1; }
+      if (surface(i)) {
+        sum += ob == "surface_velocity" ? norm(s.vel[i]) : ob == "surface_temperature" ? s.T[i] : 2.0 * s.radius[i];
+        w += 1;
+      }
     return w > 0 ? sum / w : NAN;
   }
   if (ob == "bed_velocity") {

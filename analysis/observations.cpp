@@ -19,6 +19,7 @@ const std::vector<ObservableInfo>& known_observables() {
       {"mass_flux", "kg/(m2 s)", true, "rho_p phi v_bed (Eq. 3.12)"},
       {"temperature", "K", true, "mean particle temperature in the section (layer z +-0.25 mm if z given)"},
       {"surface_temperature", "K", true, "mean temperature of the free-surface particles in the section"},
+      {"surface_diameter", "m", true, "mean diameter of the free-surface particles in the section (sizing from images of the surface)"},
       {"wall_heat_flux", "W/m2", true, "heat from the walls into the section's particles per plane area (positive into the bed)"},
   };
   return k;

@@ -91,6 +91,29 @@ TEST_CASE("observables: mass out, outlet temperature and section values of a han
   CHECK(std::isnan(val("surface_velocity", 0.1, 0.027)));          // no particle there
 }
 
+TEST_CASE("observables: surface diameter counts the free-surface particles only", "[analysis][observables]") {
+  // Sub-cell (10, 1) mm: a 150 um-radius sphere under a 250 um one (its top lies 2 x 250 um under
+  // the cell's top: not surface); sub-cell (10, 2) mm: one 200 um sphere. Surface mean diameter:
+  // (500 + 400) / 2 um; with the buried sphere counted it would be 400 um.
+  RunData r;
+  Snapshot s;
+  s.t = 0.1;
+  const double Rb = 1.5e-4, Rt = 2.5e-4, Rc = 2e-4;
+  s.pos = {{0.0101, 0.0015, Rb}, {0.0101, 0.0015, 2 * Rb + Rt}, {0.0101, 0.0025, Rc}};
+  s.vel.assign(3, {0.1, 0, 0});
+  s.radius = {Rb, Rt, Rc};
+  s.mass = {1e-7, 1e-7, 1e-7};
+  s.T = {900, 1000, 500};
+  s.q_wall = {0, 0, 0};
+  r.snaps = {s};
+  Observation o;
+  o.observable = "surface_diameter"; o.t = 0.1; o.x = 0.01; o.sigma = 5e-6;
+  CHECK(model_value(r, o, ObservableSettings{}) == Approx(4.5e-4));
+  o.x = 0.027;
+  CHECK(std::isnan(model_value(r, o, ObservableSettings{})));  // no particle in that section
+  CHECK(find_observable("surface_diameter")->needs_x);
+}
+
 TEST_CASE("observables: the free-surface velocity profile of Figure 2.12 over a hand-built bed", "[analysis][observables]") {
   // A two-layer bed along x in [0, 30) mm: top-layer speed 1 + 10 x (m/s, x in m), bottom layer
   // at rest (not surface: it lies 2r under the top). Snapshots at 0.99, 1.00 and 1.01 s move at
