@@ -91,6 +91,14 @@ double section_value(const Snapshot& s, const Observation& o, const ObservableSe
       }
     return w > 0 ? sum / w : NAN;
   }
+  if (ob == "surface_diameter_sd") {  // population standard deviation of the surface particles' diameters
+    double s2 = 0;
+    for (size_t i : in)
+      if (surface(i)) { const double d = 2.0 * s.radius[i]; sum += d; s2 += d * d; w += 1; }
+    if (w == 0) return NAN;
+    const double mean = sum / w;
+    return std::sqrt(std::max(0.0, s2 / w - mean * mean));
+  }
   if (ob == "bed_velocity") {
     for (size_t i : in) { sum += norm(s.vel[i]); w += 1; }
     return sum / w;

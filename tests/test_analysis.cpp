@@ -109,6 +109,9 @@ TEST_CASE("observables: surface diameter counts the free-surface particles only"
   Observation o;
   o.observable = "surface_diameter"; o.t = 0.1; o.x = 0.01; o.sigma = 5e-6;
   CHECK(model_value(r, o, ObservableSettings{}) == Approx(4.5e-4));
+  o.observable = "surface_diameter_sd";
+  CHECK(model_value(r, o, ObservableSettings{}) == Approx(0.5e-4));  // 500 and 400 um: sd 50 um (with the buried 300 um: 82 um)
+  o.observable = "surface_diameter";
   o.x = 0.027;
   CHECK(std::isnan(model_value(r, o, ObservableSettings{})));  // no particle in that section
   CHECK(find_observable("surface_diameter")->needs_x);
