@@ -12,6 +12,8 @@ Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out DIR
 import glob, json, os, sys
 import numpy as np
 import h5py
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from run_series import roi_series, mean_sd, stiffness_check_lines  # noqa: E402
 
 import argparse
 ap = argparse.ArgumentParser()
@@ -37,25 +39,6 @@ TABLE_2_3 = {  # variant: (thesis V m/s, thesis change %)
     "e_plus20": (0.798, -0.418), "e_minus20": (0.809, 0.955), "d_plus20": (0.833, 4.00), "d_minus20": (0.789, -1.55),
 }
 # Table 2.3 lists E = 101 GPa for "+20%" (90 x 1.2 = 108) and d_p = 600/400 um for +-20%: see docs.
-
-
-def roi_series(d, x0, x1):
-    """(t, mean speed of the particles with centres in x0 <= x <= x1) for every snapshot of run d"""
-    out = []
-    for f in sorted(glob.glob(os.path.join(d, "snapshots", "snap_*.h5"))):
-        with h5py.File(f, "r") as h:
-            x = h["position"][:, 0]
-            v = np.linalg.norm(h["velocity"][()], axis=1)
-            sel = (x >= x0) & (x <= x1)
-            out.append((float(h.attrs["time_s"]), float(v[sel].mean()) if sel.any() else np.nan))
-    return out
-
-
-def mean_sd(v):
-    v = np.asarray([x for x in v if x is not None and np.isfinite(x)], dtype=float)
-    if not len(v):
-        return None
-    return [float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else None, int(len(v))]
 
 
 def pm(st, fmt="{:.2f}"):
@@ -171,6 +154,10 @@ if sens:
                       f"{100 * (chk[('control', rois[0])] / q - 1):+.2f}%.", ""]
         json.dump({f"{n} x {r[0]:.3f}-{r[1]:.3f} m": v for (n, r), v in chk.items()},
                   open(os.path.join(OUT, "sensitivity_check_L140.json"), "w"), indent=1)
+    # The stiffness check (docs/cases/sensitivity.md), written by scripts/check_sensitivity_stiffness.py.
+    chk_E = os.path.join(OUT, "sensitivity_check_E100.json")
+    if os.path.exists(chk_E):
+        lines += [""] + stiffness_check_lines(json.load(open(chk_E))) + [""]
     json.dump({n: {"V_m_s": e.get("V"), "change_pct": e.get("change_pct"), "change_se_pct": e.get("change_se_pct"),
                    "per_seed_V_m_s": e["seeds"], "thesis_V_m_s": TABLE_2_3[n][0], "thesis_change_pct": TABLE_2_3[n][1]}
                for n, e in sens.items()}, open(os.path.join(OUT, "sensitivity_quick.json"), "w"), indent=1)

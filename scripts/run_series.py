@@ -1,0 +1,39 @@
+"""Shared readers of gransol run directories for the report scripts (report_thesis.py,
+check_sensitivity_stiffness.py). SI units: positions m, velocities m/s, times s."""
+import glob, os
+import numpy as np
+import h5py
+
+
+def roi_series(d, x0, x1):
+    """(t, mean speed of the particles with centres in x0 <= x <= x1) for every snapshot of run d"""
+    out = []
+    for f in sorted(glob.glob(os.path.join(d, "snapshots", "snap_*.h5"))):
+        with h5py.File(f, "r") as h:
+            x = h["position"][:, 0]
+            v = np.linalg.norm(h["velocity"][()], axis=1)
+            sel = (x >= x0) & (x <= x1)
+            out.append((float(h.attrs["time_s"]), float(v[sel].mean()) if sel.any() else np.nan))
+    return out
+
+
+def mean_sd(v):
+    """[mean, sample sd (None for one value), n] of the finite values of v, or None if there are none"""
+    v = np.asarray([x for x in v if x is not None and np.isfinite(x)], dtype=float)
+    if not len(v):
+        return None
+    return [float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else None, int(len(v))]
+
+
+def stiffness_check_lines(check):
+    """Markdown lines for the Table 2.3 stiffness check (scripts/check_sensitivity_stiffness.py's
+    JSON: per run V at E/100 and at the quick E/1000, and the changes against the control)."""
+    f = lambda x, fmt: (fmt.format(x) if x is not None else "-")
+    lines = ["**The quick form against a stiffer run** (E / 100 instead of E / 1000, dt 0.395 us, same seed; "
+             "scripts/check_sensitivity_stiffness.py):", "",
+             "| run | V at E/100, m/s | V at E/1000 (quick), m/s | difference | change vs control, E/100 | change vs control, E/1000 |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for k, e in check.items():
+        lines.append(f"| {k} | {e['V_E100_m_s']:.4f} | {f(e['V_quick_E1000_m_s'], '{:.4f}')} | {f(e['diff_pct'], '{:+.2f}%')} | "
+                     f"{f(e.get('change_vs_control_E100_pct'), '{:+.2f}%')} | {f(e.get('change_vs_control_quick_pct'), '{:+.2f}%')} |")
+    return lines
