@@ -83,18 +83,18 @@ double section_value(const Snapshot& s, const Observation& o, const ObservableSe
   auto surface = [&](size_t i) { return s.pos[i][up] + s.radius[i] > top[key(i)] - 2 * s.radius[i]; };
   const std::string& ob = o.observable;
   double sum = 0, w = 0;
-  if (ob == "surface_velocity" || ob == "surface_temperature" || ob == "surface_diameter" || ob == "surface_diameter_sd") {
-    // One pass over the free-surface particles: the mean of the quantity, or for
-    // surface_diameter_sd the population standard deviation of their diameters.
-    const auto value = [&](size_t i) {
-      return ob == "surface_velocity" ? norm(s.vel[i]) : ob == "surface_temperature" ? s.T[i] : 2.0 * s.radius[i];
-    };
+  const bool spread = ob == "surface_diameter_sd" || ob == "surface_velocity_sd";
+  if (ob == "surface_velocity" || ob == "surface_temperature" || ob == "surface_diameter" || spread) {
+    // One pass over the free-surface particles: the mean of the quantity, or for the *_sd
+    // observables the population standard deviation (of their diameters, or of their speeds).
+    const bool speed = ob == "surface_velocity" || ob == "surface_velocity_sd";
+    const auto value = [&](size_t i) { return speed ? norm(s.vel[i]) : ob == "surface_temperature" ? s.T[i] : 2.0 * s.radius[i]; };
     double s2 = 0;
     for (size_t i : in)
       if (surface(i)) { const double q = value(i); sum += q; s2 += q * q; w += 1; }
     if (w == 0) return NAN;
     const double mean = sum / w;
-    return ob == "surface_diameter_sd" ? std::sqrt(std::max(0.0, s2 / w - mean * mean)) : mean;
+    return spread ? std::sqrt(std::max(0.0, s2 / w - mean * mean)) : mean;
   }
   if (ob == "bed_velocity") {
     for (size_t i : in) { sum += norm(s.vel[i]); w += 1; }

@@ -21,6 +21,7 @@ const std::vector<ObservableInfo>& known_observables() {
       {"surface_temperature", "K", true, "mean temperature of the free-surface particles in the section"},
       {"surface_diameter", "m", true, "mean diameter of the free-surface particles in the section (sizing from images of the surface)"},
       {"surface_diameter_sd", "m", true, "standard deviation of the free-surface particles' diameters in the section (the same images)"},
+      {"surface_velocity_sd", "m/s", true, "standard deviation of the free-surface particles' speeds in the section, whole width (particle tracking: the spread PIV's mean hides)"},
       {"wall_heat_flux", "W/m2", true, "heat from the walls into the section's particles per plane area (positive into the bed)"},
   };
   return k;

@@ -91,7 +91,7 @@ TEST_CASE("observables: mass out, outlet temperature and section values of a han
   CHECK(std::isnan(val("surface_velocity", 0.1, 0.027)));          // no particle there
 }
 
-TEST_CASE("observables: surface diameter counts the free-surface particles only", "[analysis][observables]") {
+TEST_CASE("observables: surface diameter and speed spread count the free-surface particles only", "[analysis][observables]") {
   // Sub-cell (10, 1) mm: a 150 um-radius sphere under a 250 um one (its top lies 2 x 250 um under
   // the cell's top: not surface); sub-cell (10, 2) mm: one 200 um sphere. Surface mean diameter:
   // (500 + 400) / 2 um; with the buried sphere counted it would be 400 um.
@@ -111,6 +111,13 @@ TEST_CASE("observables: surface diameter counts the free-surface particles only"
   CHECK(model_value(r, o, ObservableSettings{}) == Approx(4.5e-4));
   o.observable = "surface_diameter_sd";
   CHECK(model_value(r, o, ObservableSettings{}) == Approx(0.5e-4));  // 500 and 400 um: sd 50 um (with the buried 300 um: 82 um)
+  // Speeds: the buried sphere moves at 1 m/s and would widen the spread; the two surface ones
+  // move at 0.1 and 0.3 m/s: sd 0.1 m/s.
+  r.snaps[0].vel = {{1.0, 0, 0}, {0.1, 0, 0}, {0, 0.3, 0}};
+  o.observable = "surface_velocity_sd";
+  CHECK(model_value(r, o, ObservableSettings{}) == Approx(0.1));
+  o.observable = "surface_velocity";
+  CHECK(model_value(r, o, ObservableSettings{}) == Approx(0.2));
   o.observable = "surface_diameter";
   o.x = 0.027;
   CHECK(std::isnan(model_value(r, o, ObservableSettings{})));  // no particle in that section
