@@ -263,6 +263,10 @@ if inc:
                 v = mass_out_at(d, sc, times)
                 lines.append(f"| {T} | {what} | " + " | ".join("-" if x is None else f"{x:.2f}" for x in v) + " |")
                 inc[T].setdefault("checks", {})[what] = dict(dir=d, times_s=list(times), mass_out_g=v)
+    # Runs taken past 2.5 s (docs/cases/incline_hightemp.md, "Session 10"), from scripts/long_run_table.py.
+    long_json = os.path.join(OUT, "incline_long.json")
+    if os.path.exists(long_json):
+        lines += [""] + long_run_lines(json.load(open(long_json)))
     # Figure 3.7: mass out against time, every temperature and seed, full width.
     import matplotlib
     matplotlib.use("Agg")

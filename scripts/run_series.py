@@ -37,3 +37,16 @@ def stiffness_check_lines(check):
         lines.append(f"| {k} | {e['V_E100_m_s']:.4f} | {f(e['V_quick_E1000_m_s'], '{:.4f}')} | {f(e['diff_pct'], '{:+.2f}%')} | "
                      f"{f(e.get('change_vs_control_E100_pct'), '{:+.2f}%')} | {f(e.get('change_vs_control_quick_pct'), '{:+.2f}%')} |")
     return lines
+
+
+def long_run_lines(long_runs):
+    """Markdown lines for the Chapter 3 runs taken past 2.5 s (scripts/long_run_table.py's JSON)."""
+    lines = ["**Runs taken past 2.5 s** (seed 1, outlet removal batched within 100 steps; scripts/long_run_table.py, "
+             "docs/cases/incline_hightemp.md \"Session 10\"):", "",
+             "| case | run ends, s | mass flow, g/s (second half) | inflow, g/s | t_s, 0.04 s bins | t_s, 0.2 s bins |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for d, e in long_runs.items():
+        a, b = e["mass_flow"]["bin 0.04 s"], e["mass_flow"]["bin 0.2 s"]
+        ts = lambda m: f"{m['t_steady_s']:.2f}" if m.get("t_steady_s") is not None else "not steady"
+        lines.append(f"| {e['case']} | {e['t_end_s']:.2f} | {a['mass_flow_g_per_s']:.2f} | {a['mass_inflow_g_per_s']:.2f} | {ts(a)} | {ts(b)} |")
+    return lines

@@ -1,0 +1,53 @@
+#!/usr/bin/python3
+"""Chapter 3 quick-strip runs taken past 2.5 s (docs/cases/incline_hightemp.md, "Session 10"):
+per 0.5 s window the full-width inflow and outflow (g/s, from timeseries.csv's mass_in_kg and
+mass_out_kg times the run's output.mass_flow_scale) and the mass held on the strip (g), then
+`gransol mass-flow` with the default steady test (0.04 s bins) and with 0.2 s bins.
+
+Usage: scripts/long_run_table.py [--gransol build/gransol] [--json OUT.json] DIR [DIR ...]
+"""
+import argparse, json, subprocess
+import numpy as np
+
+ap = argparse.ArgumentParser()
+ap.add_argument("dirs", nargs="+")
+ap.add_argument("--gransol", default="build/gransol")
+ap.add_argument("--json")
+ap.add_argument("--window", type=float, default=0.5, help="window of the in/out rates, s")
+args = ap.parse_args()
+
+out = {}
+for d in args.dirs:
+    summ = json.load(open(f"{d}/summary.json"))
+    scale = summ["observables"]["mass_flow_scale"]
+    r = np.genfromtxt(f"{d}/timeseries.csv", delimiter=",", names=True)
+    t, mi, mo = r["t_s"], r["mass_in_kg"], r["mass_out_kg"]
+    rows = []
+    for a in np.arange(0.0, t[-1] - 1e-6, args.window):
+        i0 = np.searchsorted(t, a - 1e-9)
+        i1 = min(np.searchsorted(t, a + args.window - 1e-9), len(t) - 1)
+        dt = t[i1] - t[i0]
+        rows.append({"from_s": round(float(a), 6), "to_s": round(float(t[i1]), 6),
+                     "inflow_g_s": float((mi[i1] - mi[i0]) / dt * 1e3 * scale),
+                     "outflow_g_s": float((mo[i1] - mo[i0]) / dt * 1e3 * scale),
+                     "held_g": float((mi[i1] - mo[i1]) * 1e3), "particles": int(r["particles"][i1])})
+    mf = {}
+    for label, extra in (("bin 0.04 s", []), ("bin 0.2 s", ["--bin", "0.2"])):
+        mf[label] = json.loads(subprocess.run([args.gransol, "mass-flow", d] + extra, check=True,
+                                              capture_output=True, text=True).stdout)
+    out[d] = {"case": summ["case"], "t_end_s": summ["observables"]["t_end_s"], "wall_s": summ["timing_s"]["total"],
+              "git_revision": summ["metadata"]["git_revision"], "windows": rows, "mass_flow": mf}
+    print(f"\n{d} ({summ['case']}, to {summ['observables']['t_end_s']:.2f} s, {summ['timing_s']['total'] / 60:.1f} min on "
+          f"{summ['metadata']['threads']} thread(s), binary {summ['metadata']['git_revision']})\n")
+    print("| window, s | inflow, g/s | outflow, g/s | held on the strip, g | particles at its end |")
+    print("| --- | --- | --- | --- | --- |")
+    for w in rows:
+        print(f"| {w['from_s']:.1f}-{w['to_s']:.1f} | {w['inflow_g_s']:.2f} | {w['outflow_g_s']:.2f} | {w['held_g']:.3f} | {w['particles']} |")
+    print()
+    for label, m in mf.items():
+        ts = m.get("t_steady_s")
+        print(f"- `gransol mass-flow` ({label}): mass flow {m['mass_flow_g_per_s']:.2f} g/s over {m['mass_flow_window_from_s']:.2f} s to the end, "
+              f"inflow {m['mass_inflow_g_per_s']:.2f} g/s, inlet-outlet difference {m['inlet_outlet_diff_pct']:+.1f}%, "
+              + (f"steady from {ts:.2f} s" if ts is not None else "no steady onset found"))
+if args.json:
+    json.dump(out, open(args.json, "w"), indent=1)
