@@ -27,15 +27,16 @@ def mean_sd(v):
 
 def stiffness_check_lines(check):
     """Markdown lines for the Table 2.3 stiffness check (scripts/check_sensitivity_stiffness.py's
-    JSON: per run V at E/100 and at the quick E/1000, and the changes against the control)."""
+    JSON: per run V at E/k and at the quick E/1000, and the changes against the control)."""
     f = lambda x, fmt: (fmt.format(x) if x is not None else "-")
-    lines = ["**The quick form against a stiffer run** (E / 100 instead of E / 1000, dt 0.395 us, same seed; "
-             "scripts/check_sensitivity_stiffness.py):", "",
-             "| run | V at E/100, m/s | V at E/1000 (quick), m/s | difference | change vs control, E/100 | change vs control, E/1000 |",
-             "| --- | --- | --- | --- | --- | --- |"]
-    for k, e in check.items():
-        lines.append(f"| {k} | {e['V_E100_m_s']:.4f} | {f(e['V_quick_E1000_m_s'], '{:.4f}')} | {f(e['diff_pct'], '{:+.2f}%')} | "
-                     f"{f(e.get('change_vs_control_E100_pct'), '{:+.2f}%')} | {f(e.get('change_vs_control_quick_pct'), '{:+.2f}%')} |")
+    lines = ["**The quick form against stiffer runs** (E / 100 and E / 10 instead of E / 1000, dt at the same fraction of the "
+             "Rayleigh time, same seed; scripts/check_sensitivity_stiffness.py):", "",
+             "| E | variant, seed | V, m/s | V at E/1000 (quick), m/s | difference | change vs control | change vs control at E/1000 |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for e in sorted(check.values(), key=lambda e: (-e["E_divided_by"], e["variant"] != "control", e["variant"])):
+        lines.append(f"| E/{e['E_divided_by']} | {e['variant']}, {e['seed']} | {e['V_m_s']:.4f} | {f(e['V_quick_E1000_m_s'], '{:.4f}')} | "
+                     f"{f(e['diff_pct'], '{:+.2f}%')} | {f(e.get('change_vs_control_pct'), '{:+.2f}%')} | "
+                     f"{f(e.get('change_vs_control_quick_pct'), '{:+.2f}%')} |")
     return lines
 
 
