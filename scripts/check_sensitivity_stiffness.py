@@ -2,8 +2,8 @@
 """Table 2.3 quick case against a stiffer one (issue 5: "a check, run once and recorded, of how far
 its observables sit from a less-reduced run"). The quick case softens E by 1000 (cases/sensitivity);
 the check runs the same seed with E softened by 100 or 10 only, at the same fraction of the
-Rayleigh time (dt 1.25 us x sqrt(1/10) = 0.395 us at E/100, 0.125 us at E/10), and compares the observable of report_thesis.py (mean speed
-in x 35-65 mm over the snapshots from 0.09 s) with the quick runs' per-seed values recorded in
+Rayleigh time (dt 1.25 us x sqrt(1/10) = 0.395 us at E/100, 0.125 us at E/10), and compares the
+observable of report_thesis.py (mean speed in x 35-65 mm over the snapshots from 0.09 s) with the quick runs' per-seed values recorded in
 docs/report/sensitivity_quick.json.
 
 Runs: gransol run cases/sensitivity/quick_<variant>.toml --out DIR/check_E100_<variant>_s1

@@ -11,9 +11,8 @@ Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out DIR
 """
 import glob, json, os, sys
 import numpy as np
-import h5py
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import roi_series, mean_sd, stiffness_check_lines  # noqa: E402
+from run_series import roi_series, mean_sd, stiffness_check_lines, long_run_lines  # noqa: E402
 
 import argparse
 ap = argparse.ArgumentParser()
