@@ -170,6 +170,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   bool overwrite = false, quiet = false, progress = false;
   double stop_after = -1;
+  long check_contacts = 0;
   run->add_option("case", case_path, "case file (TOML)")->required();
   run->add_option("--out", out_dir, "output directory")->required();
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)");
@@ -179,6 +180,9 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", quiet, "no progress line and no timing breakdown");
   run->add_flag("--progress", progress, "progress line even when stderr is not a terminal");
   run->add_option("--stop-after", stop_after, "wall-clock seconds after which to checkpoint and stop (testing)");
+  run->add_option("--check-contacts", check_contacts,
+                  "every N steps compare the Verlet lists' contacts with an O(n^2) brute-force search; stop at a mismatch (debugging)")
+      ->check(CLI::NonNegativeNumber);
 
   auto* info = app.add_subcommand("info", "print the resolved case, particle estimate, Rayleigh time, dt and cost");
   info->add_option("case", case_path)->required();
@@ -270,9 +274,12 @@ int main(int argc, char** argv) {
       o.progress = progress;
       o.restart = restart;
       o.stop_after_s = stop_after;
+      o.check_contacts_every = check_contacts;
       Simulation sim(std::move(c), o);
       sim.attach_module = [](Simulation& s) { attach_thermal(s); };
       const int code = sim.run();
+      if (check_contacts > 0)
+        std::cerr << "--check-contacts: " << sim.contact_checks_passed() << " checks, the Verlet lists' contacts equal brute force at each\n";
       if (code == 0 && !quiet) std::cerr << "results in " << out_dir << " (summary.json, timeseries.csv, particles.xdmf)\n";
       return code;
     }

@@ -5,6 +5,7 @@
 #include <sundials/sundials_config.h>
 #include <omp.h>
 #include <unistd.h>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -13,6 +14,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <iterator>
 #include <sstream>
 
 #include "git_revision.hpp"  // GRANSOL_GIT_REV, generated at build time (cmake/git_revision.cmake)
@@ -496,6 +498,7 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
   s["mass_out_kg"] = mout;
   s["mass_in_kg"] = min;
   s["rebuilds"] = double(sys_->rebuilds);
+  if (opt_.check_contacts_every > 0) s["contact_checks_passed"] = double(contact_checks_);
   s["kinetic_energy_J"] = sys_->kinetic_energy();
   if (!sys_->outlet_events.empty()) {
     // Steady mass flow, Eq. 3.11 and Tables 3.9-3.10, scaled to the measured domain.
@@ -529,6 +532,26 @@ int Simulation::run() {
   if (module) {
     StepModule* m = module.get();
     sys_->post_step.push_back([m](DemSystem& d) { m->after_step(d); });
+  }
+  if (opt_.check_contacts_every > 0) {
+    // Before the insertions of the step, while the lists hold the forces just evaluated; skipped
+    // when an insertion or an outlet removal has left them stale until the next step's rebuild.
+    const long every = opt_.check_contacts_every;
+    sys_->post_step.push_back([every, this](DemSystem& d) {
+      if (d.step_count % every != 0 || !d.lists_valid()) return;
+      ++contact_checks_;
+      const auto listed = d.list_contacts(), brute = d.brute_force_contacts();
+      if (listed == brute) return;
+      std::vector<std::pair<int64_t, int64_t>> missed, extra;
+      std::set_difference(brute.begin(), brute.end(), listed.begin(), listed.end(), std::back_inserter(missed));
+      std::set_difference(listed.begin(), listed.end(), brute.begin(), brute.end(), std::back_inserter(extra));
+      std::ostringstream os;
+      os << "--check-contacts: at step " << d.step_count << " (t = " << d.time << " s) the Verlet lists miss "
+         << missed.size() << " of " << brute.size() << " touching pairs and list " << extra.size() << " that do not touch";
+      if (!missed.empty()) os << "; first missed: ids " << missed[0].first << ", " << missed[0].second;
+      if (!extra.empty()) os << "; first extra: ids " << extra[0].first << ", " << extra[0].second;
+      throw std::runtime_error(os.str());
+    });
   }
   for (auto& s : inserts_) {
     InsertionSchedule* q = s.get();

@@ -32,6 +32,10 @@ struct RunOptions {
   bool progress = false;    // force the progress line when stdout is not a terminal
   std::string restart;      // checkpoint to continue from
   double stop_after_s = -1; // wall-clock: stop with a checkpoint after this (tests)
+  // Every this many steps, compare the contact set of the Verlet lists with an O(n^2) brute-force
+  // search over all particle pairs (minimum image) and stop with an error at the first mismatch;
+  // 0: never. A debugging check of the list logic on a real case (the unit tests do it on boxes).
+  long check_contacts_every = 0;
 };
 
 class Simulation {
@@ -42,6 +46,7 @@ public:
   int run();
   dem::DemSystem& system() { return *sys_; }
   const Case& the_case() const { return case_; }
+  long contact_checks_passed() const { return contact_checks_; }
   // Checkpoint I/O
   void write_checkpoint(const std::string& path);
   void read_checkpoint(const std::string& path);
@@ -70,6 +75,7 @@ private:
   std::vector<double> snapshot_times_;
   std::string start_time_;
   double wall_elapsed_ = 0, output_seconds_ = 0;
+  long contact_checks_ = 0;  // brute-force contact-set checks passed (RunOptions::check_contacts_every)
   int threads_ = 1;
 };
 

@@ -4,7 +4,9 @@ per 0.5 s window the full-width inflow and outflow (g/s, from timeseries.csv's m
 mass_out_kg times the run's output.mass_flow_scale) and the mass held on the strip (g), then
 `gransol mass-flow` with the default steady test (0.04 s bins) and with 0.2 s bins.
 
-Usage: scripts/long_run_table.py [--gransol build/gransol] [--json OUT.json] DIR [DIR ...]
+Usage: scripts/long_run_table.py [--gransol build/gransol] [--json OUT.json] [--until T] DIR [DIR ...]
+(--until T adds the rates over the second half of 0-T s with no steady test, the window of the
+2.5 s seed runs of sessions 5-7, so that longer runs compare on it)
 """
 import argparse, json, subprocess
 import numpy as np
@@ -14,6 +16,8 @@ ap.add_argument("dirs", nargs="+")
 ap.add_argument("--gransol", default="build/gransol")
 ap.add_argument("--json")
 ap.add_argument("--window", type=float, default=0.5, help="window of the in/out rates, s")
+ap.add_argument("--until", type=float, help="also the rates over the second half of [0, UNTIL] with no steady test "
+                "(`gransol mass-flow --until UNTIL --band 0`), the window of the 2.5 s seed runs")
 args = ap.parse_args()
 
 out = {}
@@ -32,11 +36,14 @@ for d in args.dirs:
                      "outflow_g_s": float((mo[i1] - mo[i0]) / dt * 1e3 * scale),
                      "held_g": float((mi[i1] - mo[i1]) * 1e3), "particles": int(r["particles"][i1])})
     mf = {}
-    for label, extra in (("bin 0.04 s", []), ("bin 0.2 s", ["--bin", "0.2"])):
+    forms = [("bin 0.04 s", []), ("bin 0.2 s", ["--bin", "0.2"])]
+    if args.until:
+        forms.append((f"second half of 0-{args.until:g} s", ["--until", str(args.until), "--band", "0"]))
+    for label, extra in forms:
         mf[label] = json.loads(subprocess.run([args.gransol, "mass-flow", d] + extra, check=True,
                                               capture_output=True, text=True).stdout)
     out[d] = {"case": summ["case"], "t_end_s": summ["observables"]["t_end_s"], "wall_s": summ["timing_s"]["total"],
-              "git_revision": summ["metadata"]["git_revision"], "windows": rows, "mass_flow": mf}
+              "git_revision": summ["metadata"]["git_revision"], "seed": summ["metadata"].get("seed"), "windows": rows, "mass_flow": mf}
     print(f"\n{d} ({summ['case']}, to {summ['observables']['t_end_s']:.2f} s, {summ['timing_s']['total'] / 60:.1f} min on "
           f"{summ['metadata']['threads']} thread(s), binary {summ['metadata']['git_revision']})\n")
     print("| window, s | inflow, g/s | outflow, g/s | held on the strip, g | particles at its end |")

@@ -58,6 +58,15 @@ add_test(NAME hopper_quick_fill_and_first_200_steps
   COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/hopper/quick_cdt.toml --out ${CMAKE_BINARY_DIR}/hopper_quick_first_steps
           --overwrite --quiet --set run.duration_s=3e-4 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
 set_tests_properties(hopper_quick_fill_and_first_200_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 600)
+# The contact lists against an O(n^2) brute-force search on a real case (polydisperse Table 3.8
+# mix, periodic strip, walls, top-up insertions and an outlet), every 100 steps for 0.02 s
+# (gransol run --check-contacts; the unit tests do the same on boxes). Added in session 11 when
+# the 23 C quick runs' mass flow differed between binaries before and after the session-7 loop.
+add_test(NAME quick_strip_contacts_equal_brute_force
+  COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/incline_hightemp/quick_23C.toml --out ${CMAKE_BINARY_DIR}/ch3_quick_check_contacts
+          --overwrite --quiet --set run.duration_s=0.02 --set run.seed=2 --check-contacts 100)
+set_tests_properties(quick_strip_contacts_equal_brute_force PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "--check-contacts: [1-9][0-9]* checks, the Verlet lists' contacts equal brute force at each")
 # The Chapter 3 quick strip's one-off fills (Table 3.7 regions 4-6) for three seeds. Before
 # session 6, seeds 2 and 3 were refused: region 5 left spheres caged against region 2's fill.
 foreach(seed 1 2 3)
