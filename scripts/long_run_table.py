@@ -15,6 +15,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument("dirs", nargs="+")
 ap.add_argument("--gransol", default="build/gransol")
 ap.add_argument("--json")
+ap.add_argument("--merge", action="store_true", help="keep the runs already in --json (their directories may be gone) and add these")
 ap.add_argument("--window", type=float, default=0.5, help="window of the in/out rates, s")
 ap.add_argument("--until", type=float, help="also the rates over the second half of [0, UNTIL] with no steady test "
                 "(`gransol mass-flow --until UNTIL --band 0`), the window of the 2.5 s seed runs")
@@ -57,4 +58,9 @@ for d in args.dirs:
               f"inflow {m['mass_inflow_g_per_s']:.2f} g/s, inlet-outlet difference {m['inlet_outlet_diff_pct']:+.1f}%, "
               + (f"steady from {ts:.2f} s" if ts is not None else "no steady onset found"))
 if args.json:
+    if args.merge:
+        try:
+            out = {**json.load(open(args.json)), **out}
+        except FileNotFoundError:
+            pass
     json.dump(out, open(args.json, "w"), indent=1)

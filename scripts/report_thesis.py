@@ -12,7 +12,7 @@ Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out DIR
 import glob, json, os, sys
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import roi_series, mean_sd, stiffness_check_lines, long_run_lines  # noqa: E402
+from run_series import roi_series, mean_sd, stiffness_check_lines, long_run_lines, steady_change_lines  # noqa: E402
 
 import argparse
 ap = argparse.ArgumentParser()
@@ -230,7 +230,9 @@ if inc:
     if r23:
         lines += ["", f"Experiment (Table 3.9): {EXPERIMENT_G_S} g/s. The 23 C quick runs give {pm(r23)} g/s "
                   f"({100 * (r23[0] - EXPERIMENT_G_S) / EXPERIMENT_G_S:+.1f}%); the insertion period of regions 1-3 was chosen on seed 1 "
-                  "(docs/cases/incline_hightemp.md)."]
+                  "(docs/cases/incline_hightemp.md). These 2.5 s runs end inside the transient (their second half, 1.25-2.5 s, holds the bed's "
+                  "drain from its post-front peak; docs/cases/incline_hightemp.md \"Session 11\"); the steady rates are in the table of runs "
+                  "taken to steady state below."]
     # The quick form against less-reduced runs (issue 5): a strip twice as wide (check_wide_<T>C.toml,
     # run as wide<T>C_P<period>) and E/1e3 (run as E1e3_<T>C_P<period>): mass out (full width) at
     # common times, beside the quick strip's seeds.
@@ -265,7 +267,11 @@ if inc:
     # Runs taken past 2.5 s (docs/cases/incline_hightemp.md, "Session 10"), from scripts/long_run_table.py.
     long_json = os.path.join(OUT, "incline_long.json")
     if os.path.exists(long_json):
-        lines += [""] + long_run_lines(json.load(open(long_json)))
+        long_runs = json.load(open(long_json))
+        lines += [""] + long_run_lines(long_runs)
+        steady = steady_change_lines(long_runs, {T: b1 for T, (b1, _) in TABLE_3_9.items()})
+        if steady:
+            lines += [""] + steady
     # Figure 3.7: mass out against time, every temperature and seed, full width.
     import matplotlib
     matplotlib.use("Agg")
