@@ -539,9 +539,8 @@ int Simulation::run() {
     const long every = opt_.check_contacts_every;
     sys_->post_step.push_back([every, this](DemSystem& d) {
       if (d.step_count % every != 0 || !d.lists_valid()) return;
-      ++contact_checks_;
       const auto listed = d.list_contacts(), brute = d.brute_force_contacts();
-      if (listed == brute) return;
+      if (listed == brute) { ++contact_checks_; return; }
       std::vector<std::pair<int64_t, int64_t>> missed, extra;
       std::set_difference(brute.begin(), brute.end(), listed.begin(), listed.end(), std::back_inserter(missed));
       std::set_difference(listed.begin(), listed.end(), brute.begin(), brute.end(), std::back_inserter(extra));
