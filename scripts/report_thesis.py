@@ -264,7 +264,8 @@ if inc:
                 v = mass_out_at(d, sc, times)
                 lines.append(f"| {T} | {what} | " + " | ".join("-" if x is None else f"{x:.2f}" for x in v) + " |")
                 inc[T].setdefault("checks", {})[what] = dict(dir=d, times_s=list(times), mass_out_g=v)
-    # Runs taken past 2.5 s (docs/cases/incline_hightemp.md, "Session 10"), from scripts/long_run_table.py.
+    # Runs taken past 2.5 s and Table 3.9's changes from them (docs/cases/incline_hightemp.md, "Session 10"
+    # and "Session 11"), from scripts/long_run_table.py's JSON.
     long_json = os.path.join(OUT, "incline_long.json")
     if os.path.exists(long_json):
         long_runs = json.load(open(long_json))

@@ -40,42 +40,42 @@ def stiffness_check_lines(check):
     return lines
 
 
+def case_temperature_C(case):
+    """The temperature in C that a Chapter 3 case's name ends with (incline_hightemp_quick_800C -> 800), else None"""
+    m = re.search(r"_(\d+)C$", case)
+    return int(m.group(1)) if m else None
+
+
 def long_run_lines(long_runs):
     """Markdown lines for the Chapter 3 runs taken past 2.5 s (scripts/long_run_table.py's JSON)."""
     lines = ["**Runs taken past 2.5 s** (seed 1, outlet removal batched within 100 steps; scripts/long_run_table.py, "
              "docs/cases/incline_hightemp.md \"Session 10\" and \"Session 11\"):", "",
              "| case | run ends, s | mass flow, g/s (0.04 s bins: from t_s, else the second half) | inflow, g/s | t_s, 0.04 s bins | t_s, 0.2 s bins |",
              "| --- | --- | --- | --- | --- | --- |"]
-    def temperature(e):
-        m = re.search(r"_(\d+)C$", e["case"])
-        return int(m.group(1)) if m else 0
-    for d, e in sorted(long_runs.items(), key=lambda de: temperature(de[1])):
+    for e in sorted(long_runs.values(), key=lambda e: case_temperature_C(e["case"]) or 0):
         a, b = e["mass_flow"]["bin 0.04 s"], e["mass_flow"]["bin 0.2 s"]
         ts = lambda m: f"{m['t_steady_s']:.2f}" if m.get("t_steady_s") is not None else "not steady"
         lines.append(f"| {e['case']} | {e['t_end_s']:.2f} | {a['mass_flow_g_per_s']:.2f} | {a['mass_inflow_g_per_s']:.2f} | {ts(a)} | {ts(b)} |")
     return lines
 
 
-def steady_change_lines(long_runs, thesis_beta1, form="bin 0.2 s"):
+def steady_change_lines(long_runs, thesis_beta1):
     """Markdown lines for Table 3.9's change against 23 C from the runs taken to steady state
     (scripts/long_run_table.py's JSON; one seed per temperature). The rate of each run is
     `gransol mass-flow` with 0.2 s bins: from t_s where the steady test finds one, else over the
     run's second half. thesis_beta1: {T in C: the thesis's half-width beta_1, g/s} (Table 3.9)."""
-    by_T = {}
-    for d, e in long_runs.items():
-        m = re.search(r"_(\d+)C$", e["case"])
-        if m:
-            by_T[int(m.group(1))] = (d, e)
+    rate = lambda e: e["mass_flow"]["bin 0.2 s"]
+    by_T = {case_temperature_C(e["case"]): e for e in long_runs.values() if case_temperature_C(e["case"]) is not None}
     if 23 not in by_T:
         return []
-    r23 = by_T[23][1]["mass_flow"][form]["mass_flow_g_per_s"]
+    r23 = rate(by_T[23])["mass_flow_g_per_s"]
     lines = ["**Table 3.9 from the runs taken to steady state** (one seed each, one contact loop; rate from `gransol mass-flow "
              "--bin 0.2`: from t_s where found, else the run's second half):", "",
              "| T, C | run ends, s | binary | window from, s | mass flow, g/s | change vs 23 C | thesis change |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
     for T in sorted(by_T):
-        d, e = by_T[T]
-        m = e["mass_flow"][form]
+        e = by_T[T]
+        m = rate(e)
         mf = m["mass_flow_g_per_s"]
         ch = "-" if T == 23 else f"{100 * (mf / r23 - 1):+.1f}%"
         th = "-" if T == 23 or T not in thesis_beta1 else f"{100 * (thesis_beta1[T] / thesis_beta1[23] - 1):+.1f}%"
