@@ -48,36 +48,70 @@ def case_temperature_C(case):
 
 def long_run_lines(long_runs):
     """Markdown lines for the Chapter 3 runs taken past 2.5 s (scripts/long_run_table.py's JSON)."""
-    lines = ["**Runs taken past 2.5 s** (seed 1, outlet removal batched within 100 steps; scripts/long_run_table.py, "
-             "docs/cases/incline_hightemp.md \"Session 10\" and \"Session 11\"):", "",
-             "| case | run ends, s | mass flow, g/s (0.04 s bins: from t_s, else the second half) | inflow, g/s | t_s, 0.04 s bins | t_s, 0.2 s bins |",
-             "| --- | --- | --- | --- | --- | --- |"]
-    for e in sorted(long_runs.values(), key=lambda e: case_temperature_C(e["case"]) or 0):
+    lines = ["**Runs taken past 2.5 s** (outlet removal batched within 100 steps; scripts/long_run_table.py, "
+             "docs/cases/incline_hightemp.md \"Session 10\" to \"Session 12\"):", "",
+             "| case | seed | run ends, s | mass flow, g/s (0.04 s bins: from t_s, else the second half) | inflow, g/s | t_s, 0.04 s bins | t_s, 0.2 s bins |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for k, e in sorted(long_runs.items(), key=lambda ke: (case_temperature_C(ke[1]["case"]) or 0, run_seed(*ke))):
         a, b = e["mass_flow"]["bin 0.04 s"], e["mass_flow"]["bin 0.2 s"]
         ts = lambda m: f"{m['t_steady_s']:.2f}" if m.get("t_steady_s") is not None else "not steady"
-        lines.append(f"| {e['case']} | {e['t_end_s']:.2f} | {a['mass_flow_g_per_s']:.2f} | {a['mass_inflow_g_per_s']:.2f} | {ts(a)} | {ts(b)} |")
+        lines.append(f"| {e['case']} | {run_seed(k, e)} | {e['t_end_s']:.2f} | {a['mass_flow_g_per_s']:.2f} | {a['mass_inflow_g_per_s']:.2f} | {ts(a)} | {ts(b)} |")
     return lines
 
 
-def steady_change_lines(long_runs, thesis_beta1):
-    """Markdown lines for Table 3.9's change against 23 C from the runs taken to steady state
-    (scripts/long_run_table.py's JSON; one seed per temperature). The rate of each run is
+def run_seed(key, entry):
+    """The seed of a run in scripts/long_run_table.py's JSON: its recorded seed, else the _s<seed>
+    suffix of its directory, else 1 (the report's naming: <T>C_P<period> is seed 1)."""
+    if entry.get("seed") is not None:
+        return int(entry["seed"])
+    m = re.search(r"_s(\d+)$", key.rstrip("/"))
+    return int(m.group(1)) if m else 1
+
+
+def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None):
+    """Markdown lines for Tables 3.9 and 3.10 from the runs taken to steady state
+    (scripts/long_run_table.py's JSON; one or more seeds per temperature). The rate of each run is
     `gransol mass-flow` with 0.2 s bins: from t_s where the steady test finds one, else over the
-    run's second half. thesis_beta1: {T in C: the thesis's half-width beta_1, g/s} (Table 3.9)."""
+    run's second half. Cells give mean +- sample sd over the seeds (n); the change against 23 C
+    gives +- its standard error from both temperatures' seed spreads (first-order propagation
+    of the two means' standard errors; shown only where both have 2 or more seeds).
+    thesis_beta1: {T in C: the thesis's half-width beta_1, g/s} (Table 3.9);
+    thesis_diff_pct: {T in C: the thesis's inlet-outlet difference, %} (Table 3.10)."""
     rate = lambda e: e["mass_flow"]["bin 0.2 s"]
-    by_T = {case_temperature_C(e["case"]): e for e in long_runs.values() if case_temperature_C(e["case"]) is not None}
+    by_T = {}
+    for k, e in long_runs.items():
+        T = case_temperature_C(e["case"])
+        if T is not None:
+            by_T.setdefault(T, []).append((run_seed(k, e), e))
     if 23 not in by_T:
         return []
-    r23 = rate(by_T[23])["mass_flow_g_per_s"]
-    lines = ["**Table 3.9 from the runs taken to steady state** (one seed each, one contact loop; rate from `gransol mass-flow "
-             "--bin 0.2`: from t_s where found, else the run's second half):", "",
-             "| T, C | run ends, s | binary | window from, s | mass flow, g/s | change vs 23 C | thesis change |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    stats = {T: mean_sd([rate(e)["mass_flow_g_per_s"] for _, e in runs]) for T, runs in by_T.items()}
+    cell = lambda ms, fmt="{:.2f}", sdfmt="{:.2f}", unit="": (fmt.format(ms[0]) + unit + (f" +- {sdfmt.format(ms[1])}" if ms[1] is not None else "")
+                                                               + f" ({ms[2]})")
+    lines = ["**Tables 3.9 and 3.10 from the runs taken to steady state** (one contact loop; rate from `gransol mass-flow "
+             "--bin 0.2`: from t_s where found, else the run's second half; mean +- sd over the seeds (n); the change "
+             "against 23 C +- its standard error where both temperatures have 2 or more seeds):", "",
+             "| T, C | seeds | run ends, s | binaries | window from, s | mass flow, g/s | change vs 23 C | thesis change "
+             "| dm/m_in | thesis dm/m_in | per seed, g/s |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    m23 = stats[23]
     for T in sorted(by_T):
-        e = by_T[T]
-        m = rate(e)
-        mf = m["mass_flow_g_per_s"]
-        ch = "-" if T == 23 else f"{100 * (mf / r23 - 1):+.1f}%"
+        runs = sorted(by_T[T], key=lambda r: r[0])
+        ms = stats[T]
+        if T == 23:
+            ch = "-"
+        else:
+            r = ms[0] / m23[0]
+            ch = f"{100 * (r - 1):+.1f}%"
+            if ms[1] is not None and m23[1] is not None:
+                se = r * np.hypot(ms[1] / np.sqrt(ms[2]) / ms[0], m23[1] / np.sqrt(m23[2]) / m23[0])
+                ch += f" +- {100 * se:.1f}"
         th = "-" if T == 23 or T not in thesis_beta1 else f"{100 * (thesis_beta1[T] / thesis_beta1[23] - 1):+.1f}%"
-        lines.append(f"| {T} | {e['t_end_s']:.2f} | {e['git_revision']} | {m['mass_flow_window_from_s']:.2f} | {mf:.2f} | {ch} | {th} |")
+        dm = mean_sd([rate(e)["inlet_outlet_diff_pct"] for _, e in runs])
+        thd = f"{thesis_diff_pct[T]:+.1f}%" if thesis_diff_pct and T in thesis_diff_pct else "-"
+        ends = "/".join(f"{e['t_end_s']:.1f}" for _, e in runs)
+        bins = ", ".join(sorted({e["git_revision"] for _, e in runs}))
+        froms = "/".join(f"{rate(e)['mass_flow_window_from_s']:.2f}" for _, e in runs)
+        per = ", ".join(f"s{sd} {rate(e)['mass_flow_g_per_s']:.2f}" for sd, e in runs)
+        lines.append(f"| {T} | {len(runs)} | {ends} | {bins} | {froms} | {cell(ms)} | {ch} | {th} | {cell(dm, '{:+.1f}', '{:.1f}', '%')} | {thd} | {per} |")
     return lines
