@@ -68,6 +68,14 @@ def run_seed(key, entry):
     return int(m.group(1)) if m else 1
 
 
+def window_spread(entry, from_s):
+    """[mean, sd, n] of a long run's full-width outflow over its 0.5 s windows (scripts/long_run_table.py)
+    that start at or after from_s: the spread of the steady rate within one run, which a single
+    seed's trendline does not show. Consecutive windows are correlated (the 23 C strip holds about
+    1.15 g, some 1.4 s of its 0.82 g/s outflow), so the sd is a rough guide, not a standard error."""
+    return mean_sd([w["outflow_g_s"] for w in entry["windows"] if w["from_s"] >= from_s - 1e-6])
+
+
 def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None):
     """Markdown lines for Tables 3.9 and 3.10 from the runs taken to steady state
     (scripts/long_run_table.py's JSON; one or more seeds per temperature). The rate of each run is
@@ -92,7 +100,7 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None):
              "--bin 0.2`: from t_s where found, else the run's second half; mean +- sd over the seeds (n); the change "
              "against 23 C +- its standard error where both temperatures have 2 or more seeds):", "",
              "| T, C | seeds | run ends, s | binaries | window from, s | mass flow, g/s | change vs 23 C | thesis change "
-             "| dm/m_in | thesis dm/m_in | per seed, g/s |",
+             "| dm/m_in | thesis dm/m_in | per seed, g/s (0.5 s windows from the rate's start: mean +- sd (n)) |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     m23 = stats[23]
     for T in sorted(by_T):
@@ -112,6 +120,7 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None):
         ends = "/".join(f"{e['t_end_s']:.1f}" for _, e in runs)
         bins = ", ".join(sorted({e["git_revision"] for _, e in runs}))
         froms = "/".join(f"{rate(e)['mass_flow_window_from_s']:.2f}" for _, e in runs)
-        per = ", ".join(f"s{sd} {rate(e)['mass_flow_g_per_s']:.2f}" for sd, e in runs)
+        per = ", ".join(f"s{sd} {rate(e)['mass_flow_g_per_s']:.2f} ({cell(window_spread(e, rate(e)['mass_flow_window_from_s']))})"
+                        for sd, e in runs)
         lines.append(f"| {T} | {len(runs)} | {ends} | {bins} | {froms} | {cell(ms)} | {ch} | {th} | {cell(dm, '{:+.1f}', '{:.1f}', '%')} | {thd} | {per} |")
     return lines
