@@ -271,7 +271,8 @@ if inc:
         long_runs = json.load(open(long_json))
         lines += [""] + long_run_lines(long_runs)
         steady = steady_change_lines(long_runs, {T: b1 for T, (b1, _) in TABLE_3_9.items()},
-                                     {T: d for T, (_, d) in TABLE_3_10.items()})
+                                     {T: d for T, (_, d) in TABLE_3_10.items()},
+                                     {T: ts for T, (ts, _) in TABLE_3_10.items()})
         if steady:
             lines += [""] + steady
     # Figure 3.7: mass out against time, every temperature and seed, full width.

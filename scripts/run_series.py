@@ -76,7 +76,7 @@ def window_spread(entry, from_s):
     return mean_sd([w["outflow_g_s"] for w in entry["windows"] if w["from_s"] >= from_s - 1e-6])
 
 
-def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None):
+def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts=None):
     """Markdown lines for Tables 3.9 and 3.10 from the runs taken to steady state
     (scripts/long_run_table.py's JSON; one or more seeds per temperature). The rate of each run is
     `gransol mass-flow` with 0.2 s bins: from t_s where the steady test finds one, else over the
@@ -84,7 +84,8 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None):
     gives +- its standard error from both temperatures' seed spreads (first-order propagation
     of the two means' standard errors; shown only where both have 2 or more seeds).
     thesis_beta1: {T in C: the thesis's half-width beta_1, g/s} (Table 3.9);
-    thesis_diff_pct: {T in C: the thesis's inlet-outlet difference, %} (Table 3.10)."""
+    thesis_diff_pct: {T in C: the thesis's inlet-outlet difference, %} (Table 3.10);
+    thesis_ts: {T in C: the thesis's steady onset t_s, s} (Table 3.10; picked by eye there)."""
     rate = lambda e: e["mass_flow"]["bin 0.2 s"]
     by_T = {}
     for k, e in long_runs.items():
@@ -100,8 +101,8 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None):
              "--bin 0.2`: from t_s where found, else the run's second half; mean +- sd over the seeds (n); the change "
              "against 23 C +- its standard error where both temperatures have 2 or more seeds):", "",
              "| T, C | seeds | run ends, s | binaries | window from, s | mass flow, g/s | change vs 23 C | thesis change "
-             "| dm/m_in | thesis dm/m_in | per seed, g/s (0.5 s windows from the rate's start: mean +- sd (n)) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| t_s, s (seeds steady) | thesis t_s, s | dm/m_in | thesis dm/m_in | per seed, g/s (0.5 s windows from the rate's start: mean +- sd (n)) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     m23 = stats[23]
     for T in sorted(by_T):
         runs = sorted(by_T[T], key=lambda r: r[0])
@@ -117,10 +118,13 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None):
         th = "-" if T == 23 or T not in thesis_beta1 else f"{100 * (thesis_beta1[T] / thesis_beta1[23] - 1):+.1f}%"
         dm = mean_sd([rate(e)["inlet_outlet_diff_pct"] for _, e in runs])
         thd = f"{thesis_diff_pct[T]:+.1f}%" if thesis_diff_pct and T in thesis_diff_pct else "-"
+        ts = mean_sd([rate(e).get("t_steady_s") for _, e in runs])
+        tsc = cell(ts) if ts else "not steady"
+        tht = f"{thesis_ts[T]:.1f}" if thesis_ts and T in thesis_ts else "-"
         ends = "/".join(f"{e['t_end_s']:.1f}" for _, e in runs)
         bins = ", ".join(sorted({e["git_revision"] for _, e in runs}))
         froms = "/".join(f"{rate(e)['mass_flow_window_from_s']:.2f}" for _, e in runs)
         per = ", ".join(f"s{sd} {rate(e)['mass_flow_g_per_s']:.2f} ({cell(window_spread(e, rate(e)['mass_flow_window_from_s']))})"
                         for sd, e in runs)
-        lines.append(f"| {T} | {len(runs)} | {ends} | {bins} | {froms} | {cell(ms)} | {ch} | {th} | {cell(dm, '{:+.1f}', '{:.1f}', '%')} | {thd} | {per} |")
+        lines.append(f"| {T} | {len(runs)} | {ends} | {bins} | {froms} | {cell(ms)} | {ch} | {th} | {tsc} | {tht} | {cell(dm, '{:+.1f}', '{:.1f}', '%')} | {thd} | {per} |")
     return lines
