@@ -1,0 +1,77 @@
+#!/usr/bin/python3
+"""The Chapter 3 steady-run tables of the report (scripts/run_series.py) on synthetic runs whose
+numbers are worked out by hand here, so a wrong mean, spread, seed or error propagation fails.
+
+Usage: check_report_tables.py SCRIPTS_DIR
+"""
+import math, sys
+
+sys.path.insert(0, sys.argv[1])
+import run_series as rs  # noqa: E402
+
+
+def run(case, seed, rate, from_s, ts, diff, windows, t_end=3.5, rev="abc1234"):
+    """One entry as scripts/long_run_table.py writes it (only the fields the tables read)."""
+    mf = {"mass_flow_g_per_s": rate, "mass_flow_window_from_s": from_s, "t_steady_s": ts,
+          "inlet_outlet_diff_pct": diff, "mass_inflow_g_per_s": rate}
+    return {"case": case, "seed": seed, "t_end_s": t_end, "git_revision": rev,
+            "windows": [{"from_s": a, "outflow_g_s": o} for a, o in windows],
+            "mass_flow": {"bin 0.04 s": mf, "bin 0.2 s": mf}}
+
+
+failures = []
+
+
+def check(what, ok):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        failures.append(what)
+
+
+# run_seed: recorded seed first, then the directory's _s<seed>, then 1.
+check("run_seed: recorded seed wins", rs.run_seed("/r/23C_P0.03_s4", {"seed": 2}) == 2)
+check("run_seed: _s<seed> suffix", rs.run_seed("/r/23C_P0.03_s3/", {"seed": None}) == 3)
+check("run_seed: no suffix is seed 1", rs.run_seed("/r/23C_P0.03", {}) == 1)
+
+# window_spread: only windows starting at or after from_s.
+e = run("incline_hightemp_quick_23C", 1, 13.0, 2.4, 2.4, -1.0, [(2.0, 99.0), (2.5, 13.0), (3.0, 14.0)])
+ms = rs.window_spread(e, 2.4)
+check("window_spread: mean and sd of the windows from 2.5 s", ms[2] == 2 and abs(ms[0] - 13.5) < 1e-12
+      and abs(ms[1] - math.sqrt(0.5)) < 1e-12)
+
+# Two seeds at 23 C (12 and 14 g/s), two at 800 C (2 and 4 g/s), one at 400 C, no t_s at 800 C.
+runs = {
+    "/r/23C_P0.03": run("incline_hightemp_quick_23C", None, 12.0, 2.4, 2.4, -1.0, [(2.5, 12.0), (3.0, 12.0)]),
+    "/r/23C_P0.03_s2": run("incline_hightemp_quick_23C", 2, 14.0, 2.0, 2.0, -3.0, [(2.0, 14.0), (2.5, 14.0)]),
+    "/r/800C_P0.03_s2": run("incline_hightemp_quick_800C", 2, 4.0, 2.5, None, 10.0, [(2.5, 4.0)], t_end=5.0),
+    "/r/800C_P0.03": run("incline_hightemp_quick_800C", 1, 2.0, 2.5, None, 20.0, [(2.5, 2.0)], t_end=5.0),
+    "/r/400C_P0.03": run("incline_hightemp_quick_400C", 1, 15.0, 1.0, 1.0, -4.0, [(1.0, 15.0)]),
+}
+lines = rs.steady_change_lines(runs, {23: 6.0, 400: 7.5, 800: 3.0}, {23: -1.0, 800: 2.1}, {23: 10.0, 800: 15.3})
+rows = {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]] for l in lines if l.startswith("| ") and l[2].isdigit()}
+check("steady table: one row per temperature", sorted(rows) == [23, 400, 800])
+r23, r400, r800 = rows[23], rows[400], rows[800]
+check("23 C: two seeds, mean 13 +- sd sqrt(2)", r23[1] == "2" and r23[5] == "13.00 +- 1.41 (2)")
+check("23 C: seed-1 run without a recorded seed is s1", r23[12].startswith("s1 12.00") and "s2 14.00" in r23[12])
+# 800 C: mean 3, sd sqrt(2); change 3/13 - 1 = -76.9%; SE = (3/13) hypot(1/3, 1/13) = 0.0790.
+se = 3 / 13 * math.hypot(math.sqrt(2) / math.sqrt(2) / 3, math.sqrt(2) / math.sqrt(2) / 13)
+check("800 C: change -76.9% +- its standard error", r800[6] == f"-76.9% +- {100 * se:.1f}" and f"{100 * se:.1f}" == "7.9")
+check("800 C: thesis change from the beta_1 (3/6 - 1)", r800[7] == "-50.0%")
+check("800 C: no seed steady", r800[8] == "not steady" and r800[9] == "15.3")
+check("800 C: seeds in order, ends 5.0/5.0", r800[12].startswith("s1 2.00") and r800[2] == "5.0/5.0")
+check("800 C: dm/m_in mean 15 +- sd 7.1", r800[10] == "+15.0% +- 7.1 (2)" and r800[11] == "+2.1%")
+# 400 C: one seed, so no error on the change: 15/13 - 1 = +15.4%.
+check("400 C: one seed, change without an error", r400[6] == "+15.4%" and r400[5] == "15.00 (1)")
+check("23 C: t_s mean 2.2 +- 0.28", r23[8] == "2.20 +- 0.28 (2)")
+check("no 23 C run: no table", rs.steady_change_lines({k: v for k, v in runs.items() if "23C" not in k}, {}) == [])
+
+ll = rs.long_run_lines(runs)
+body = [l for l in ll if l.startswith("| incline")]
+check("long-run table: sorted by temperature, then seed",
+      [(l.split("|")[1].strip()[-4:].strip("_"), l.split("|")[2].strip()) for l in body]
+      == [("23C", "1"), ("23C", "2"), ("400C", "1"), ("800C", "1"), ("800C", "2")])
+
+if failures:
+    print(f"{len(failures)} check(s) failed")
+    sys.exit(1)
+print("all report-table checks passed")
