@@ -1,0 +1,85 @@
+#!/usr/bin/python3
+"""The Chapter 3 quick-strip runs taken to steady state, for every temperature and seed asked:
+runs the ones whose directory holds no completed summary.json, a few at a time on the local
+cores (one OpenMP thread each), then tabulates them all with scripts/long_run_table.py --merge.
+
+Each run is the quick case with the long-run settings of docs/cases/incline_hightemp.md
+("Session 10"): outlet removal batched within 100 steps, and a duration long enough for the
+outflow to settle at that temperature (23-400 C: 3.5 s; 600 C: 4 s; 800 C: 5 s, where the held
+mass settles only from about 2.5 s). Directories: RUNS/<T>C_P0.03 (seed 1), RUNS/<T>C_P0.03_s<seed>.
+
+Usage: scripts/steady_seeds.py RUNS [--temperatures 23 800] [--seeds 1 2 3] [--jobs 2]
+                               [--gransol build/gransol] [--json docs/report/incline_long.json] [--dry-run]
+Cost, measured (sessions 10-12, one thread each, both cores busy): 31-44 min a run; 15 runs (5
+temperatures x 3 seeds) are about 9 core-hours.
+"""
+import argparse, json, os, subprocess, sys
+from concurrent.futures import ThreadPoolExecutor
+
+DURATION_S = {23: 3.5, 200: 3.5, 400: 3.5, 600: 4.0, 800: 5.0}
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+ap = argparse.ArgumentParser()
+ap.add_argument("runs")
+ap.add_argument("--temperatures", type=int, nargs="+", default=sorted(DURATION_S))
+ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+ap.add_argument("--jobs", type=int, default=2)
+ap.add_argument("--gransol", default=os.path.join(ROOT, "build", "gransol"))
+ap.add_argument("--json", default=os.path.join(ROOT, "docs", "report", "incline_long.json"))
+ap.add_argument("--dry-run", action="store_true", help="print the commands of the missing runs and stop")
+args = ap.parse_args()
+
+for T in args.temperatures:
+    if T not in DURATION_S:
+        sys.exit(f"steady_seeds.py: --temperatures {T}: no case cases/incline_hightemp/quick_{T}C.toml "
+                 f"(the thesis's temperatures are {sorted(DURATION_S)})")
+if any(s < 1 for s in args.seeds):
+    sys.exit("steady_seeds.py: --seeds must be 1 or more")
+
+
+def run_dir(T, seed):
+    return os.path.join(args.runs, f"{T}C_P0.03" + ("" if seed == 1 else f"_s{seed}"))
+
+
+def completed(d):
+    try:
+        return json.load(open(os.path.join(d, "summary.json"))).get("status") == "completed"
+    except (OSError, ValueError):
+        return False
+
+
+def command(T, seed):
+    return [args.gransol, "run", os.path.join(ROOT, "cases", "incline_hightemp", f"quick_{T}C.toml"), "--out", run_dir(T, seed),
+            "--threads", "1", "--set", f"run.duration_s={DURATION_S[T]}", "--set", "contact.outlet_delete_within_steps=100",
+            "--set", f"run.seed={seed}"]
+
+
+todo = [(T, s) for T in args.temperatures for s in args.seeds if not completed(run_dir(T, s))]
+for T, s in todo:
+    if os.path.exists(run_dir(T, s)):
+        sys.exit(f"steady_seeds.py: {run_dir(T, s)} exists but holds no completed run; move it away (gransol run "
+                 "refuses to write into it), or resume it with `gransol run --restart` by hand")
+print(f"{len(todo)} run(s) to do: " + (", ".join(f"{T} C seed {s}" for T, s in todo) or "none"))
+if args.dry_run:
+    for T, s in todo:
+        print(" ".join(command(T, s)))
+    sys.exit(0)
+os.makedirs(args.runs, exist_ok=True)
+
+
+def one(Ts):
+    T, s = Ts
+    with open(run_dir(T, s) + ".log", "w") as log:
+        rc = subprocess.run(command(T, s), stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "OMP_NUM_THREADS": "1"}).returncode
+    print(f"{T} C seed {s}: exit {rc} (log {run_dir(T, s)}.log)", flush=True)
+    return rc
+
+
+with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+    rcs = list(pool.map(one, todo))
+done = [run_dir(T, s) for T in args.temperatures for s in args.seeds if completed(run_dir(T, s))]
+if done:
+    subprocess.run([sys.executable, os.path.join(HERE, "long_run_table.py"), "--gransol", args.gransol, "--until", "2.5",
+                    "--merge", "--json", args.json] + done, check=True)
+sys.exit(1 if any(rcs) else 0)
