@@ -124,7 +124,7 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
         ends = "/".join(f"{e['t_end_s']:.1f}" for _, e in runs)
         bins = ", ".join(sorted({e["git_revision"] for _, e in runs}))
         froms = "/".join(f"{rate(e)['mass_flow_window_from_s']:.2f}" for _, e in runs)
-        per = ", ".join(f"s{sd} {rate(e)['mass_flow_g_per_s']:.2f} ({cell(window_spread(e, rate(e)['mass_flow_window_from_s']))})"
-                        for sd, e in runs)
+        wcell = lambda e: (lambda ws: cell(ws) if ws else "no whole window")(window_spread(e, rate(e)["mass_flow_window_from_s"]))
+        per = ", ".join(f"s{sd} {rate(e)['mass_flow_g_per_s']:.2f} ({wcell(e)})" for sd, e in runs)
         lines.append(f"| {T} | {len(runs)} | {ends} | {bins} | {froms} | {cell(ms)} | {ch} | {th} | {tsc} | {tht} | {cell(dm, '{:+.1f}', '{:.1f}', '%')} | {thd} | {per} |")
     return lines

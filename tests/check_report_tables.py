@@ -63,6 +63,9 @@ check("800 C: dm/m_in mean 15 +- sd 7.1", r800[10] == "+15.0% +- 7.1 (2)" and r8
 # 400 C: one seed, so no error on the change: 15/13 - 1 = +15.4%.
 check("400 C: one seed, change without an error", r400[6] == "+15.4%" and r400[5] == "15.00 (1)")
 check("23 C: t_s mean 2.2 +- 0.28", r23[8] == "2.20 +- 0.28 (2)")
+late = dict(runs, **{"/r/600C_P0.03": run("incline_hightemp_quick_600C", 1, 13.0, 3.9, None, 0.0, [(3.5, 13.0)], t_end=4.0)})
+r600 = [l for l in rs.steady_change_lines(late, {}) if l.startswith("| 600 ")]
+check("600 C: a rate window with no whole 0.5 s window in it says so", len(r600) == 1 and "(no whole window)" in r600[0])
 check("no 23 C run: no table", rs.steady_change_lines({k: v for k, v in runs.items() if "23C" not in k}, {}) == [])
 
 ll = rs.long_run_lines(runs)
