@@ -101,9 +101,12 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
              "--bin 0.2`: from t_s where found, else the run's second half; mean +- sd over the seeds (n); the change "
              "against 23 C +- its standard error where both temperatures have 2 or more seeds):", "",
              "| T, C | seeds | run ends, s | binaries | window from, s | mass flow, g/s | change vs 23 C | thesis change "
-             "| t_s, s (seeds steady) | thesis t_s, s | dm/m_in | thesis dm/m_in | per seed, g/s (0.5 s windows from the rate's start: mean +- sd (n)) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| change of the inflow | t_s, s (seeds steady) | thesis t_s, s | dm/m_in | thesis dm/m_in | per seed, g/s (0.5 s windows from the rate's start: mean +- sd (n)) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     m23 = stats[23]
+    # The inflow over the same window: where the strip still fills or drains (dm/m_in away from 0)
+    # the outflow's change and the inflow's bracket the steady one (docs/cases/incline_hightemp.md, "Session 12").
+    inflow = {T: float(np.mean([rate(e)["mass_inflow_g_per_s"] for _, e in runs])) for T, runs in by_T.items()}
     for T in sorted(by_T):
         runs = sorted(by_T[T], key=lambda r: r[0])
         ms = stats[T]
@@ -115,6 +118,7 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
             if ms[1] is not None and m23[1] is not None:
                 se = r * np.hypot(ms[1] / np.sqrt(ms[2]) / ms[0], m23[1] / np.sqrt(m23[2]) / m23[0])
                 ch += f" +- {100 * se:.1f}"
+        ich = "-" if T == 23 else f"{100 * (inflow[T] / inflow[23] - 1):+.1f}%"
         th = "-" if T == 23 or T not in thesis_beta1 else f"{100 * (thesis_beta1[T] / thesis_beta1[23] - 1):+.1f}%"
         dm = mean_sd([rate(e)["inlet_outlet_diff_pct"] for _, e in runs])
         thd = f"{thesis_diff_pct[T]:+.1f}%" if thesis_diff_pct and T in thesis_diff_pct else "-"
@@ -126,5 +130,5 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
         froms = "/".join(f"{rate(e)['mass_flow_window_from_s']:.2f}" for _, e in runs)
         wcell = lambda e: (lambda ws: cell(ws) if ws else "no whole window")(window_spread(e, rate(e)["mass_flow_window_from_s"]))
         per = ", ".join(f"s{sd} {rate(e)['mass_flow_g_per_s']:.2f} ({wcell(e)})" for sd, e in runs)
-        lines.append(f"| {T} | {len(runs)} | {ends} | {bins} | {froms} | {cell(ms)} | {ch} | {th} | {tsc} | {tht} | {cell(dm, '{:+.1f}', '{:.1f}', '%')} | {thd} | {per} |")
+        lines.append(f"| {T} | {len(runs)} | {ends} | {bins} | {froms} | {cell(ms)} | {ch} | {th} | {ich} | {tsc} | {tht} | {cell(dm, '{:+.1f}', '{:.1f}', '%')} | {thd} | {per} |")
     return lines

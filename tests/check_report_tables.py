@@ -10,10 +10,10 @@ sys.path.insert(0, sys.argv[1])
 import run_series as rs  # noqa: E402
 
 
-def run(case, seed, rate, from_s, ts, diff, windows, t_end=3.5, rev="abc1234"):
+def run(case, seed, rate, from_s, ts, diff, windows, t_end=3.5, rev="abc1234", inflow=None):
     """One entry as scripts/long_run_table.py writes it (only the fields the tables read)."""
     mf = {"mass_flow_g_per_s": rate, "mass_flow_window_from_s": from_s, "t_steady_s": ts,
-          "inlet_outlet_diff_pct": diff, "mass_inflow_g_per_s": rate}
+          "inlet_outlet_diff_pct": diff, "mass_inflow_g_per_s": rate if inflow is None else inflow}
     return {"case": case, "seed": seed, "t_end_s": t_end, "git_revision": rev,
             "windows": [{"from_s": a, "outflow_g_s": o} for a, o in windows],
             "mass_flow": {"bin 0.04 s": mf, "bin 0.2 s": mf}}
@@ -43,7 +43,7 @@ check("window_spread: mean and sd of the windows from 2.5 s", ms[2] == 2 and abs
 runs = {
     "/r/23C_P0.03": run("incline_hightemp_quick_23C", None, 12.0, 2.4, 2.4, -1.0, [(2.5, 12.0), (3.0, 12.0)]),
     "/r/23C_P0.03_s2": run("incline_hightemp_quick_23C", 2, 14.0, 2.0, 2.0, -3.0, [(2.0, 14.0), (2.5, 14.0)]),
-    "/r/800C_P0.03_s2": run("incline_hightemp_quick_800C", 2, 4.0, 2.5, None, 10.0, [(2.5, 4.0)], t_end=5.0),
+    "/r/800C_P0.03_s2": run("incline_hightemp_quick_800C", 2, 4.0, 2.5, None, 10.0, [(2.5, 4.0)], t_end=5.0, inflow=5.0),
     "/r/800C_P0.03": run("incline_hightemp_quick_800C", 1, 2.0, 2.5, None, 20.0, [(2.5, 2.0)], t_end=5.0),
     "/r/400C_P0.03": run("incline_hightemp_quick_400C", 1, 15.0, 1.0, 1.0, -4.0, [(1.0, 15.0)]),
 }
@@ -52,17 +52,18 @@ rows = {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]] for l in l
 check("steady table: one row per temperature", sorted(rows) == [23, 400, 800])
 r23, r400, r800 = rows[23], rows[400], rows[800]
 check("23 C: two seeds, mean 13 +- sd sqrt(2)", r23[1] == "2" and r23[5] == "13.00 +- 1.41 (2)")
-check("23 C: seed-1 run without a recorded seed is s1", r23[12].startswith("s1 12.00") and "s2 14.00" in r23[12])
+check("23 C: seed-1 run without a recorded seed is s1", r23[13].startswith("s1 12.00") and "s2 14.00" in r23[13])
 # 800 C: mean 3, sd sqrt(2); change 3/13 - 1 = -76.9%; SE = (3/13) hypot(1/3, 1/13) = 0.0790.
 se = 3 / 13 * math.hypot(math.sqrt(2) / math.sqrt(2) / 3, math.sqrt(2) / math.sqrt(2) / 13)
 check("800 C: change -76.9% +- its standard error", r800[6] == f"-76.9% +- {100 * se:.1f}" and f"{100 * se:.1f}" == "7.9")
 check("800 C: thesis change from the beta_1 (3/6 - 1)", r800[7] == "-50.0%")
-check("800 C: no seed steady", r800[8] == "not steady" and r800[9] == "15.3")
-check("800 C: seeds in order, ends 5.0/5.0", r800[12].startswith("s1 2.00") and r800[2] == "5.0/5.0")
-check("800 C: dm/m_in mean 15 +- sd 7.1", r800[10] == "+15.0% +- 7.1 (2)" and r800[11] == "+2.1%")
+check("800 C: change of the mean inflow ((2 + 5) / 2 / 13 - 1)", r800[8] == "-73.1%" and r400[8] == "+15.4%" and r23[8] == "-")
+check("800 C: no seed steady", r800[9] == "not steady" and r800[10] == "15.3")
+check("800 C: seeds in order, ends 5.0/5.0", r800[13].startswith("s1 2.00") and r800[2] == "5.0/5.0")
+check("800 C: dm/m_in mean 15 +- sd 7.1", r800[11] == "+15.0% +- 7.1 (2)" and r800[12] == "+2.1%")
 # 400 C: one seed, so no error on the change: 15/13 - 1 = +15.4%.
 check("400 C: one seed, change without an error", r400[6] == "+15.4%" and r400[5] == "15.00 (1)")
-check("23 C: t_s mean 2.2 +- 0.28", r23[8] == "2.20 +- 0.28 (2)")
+check("23 C: t_s mean 2.2 +- 0.28", r23[9] == "2.20 +- 0.28 (2)")
 late = dict(runs, **{"/r/600C_P0.03": run("incline_hightemp_quick_600C", 1, 13.0, 3.9, None, 0.0, [(3.5, 13.0)], t_end=4.0)})
 r600 = [l for l in rs.steady_change_lines(late, {}) if l.startswith("| 600 ")]
 check("600 C: a rate window with no whole 0.5 s window in it says so", len(r600) == 1 and "(no whole window)" in r600[0])
