@@ -94,6 +94,8 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
             by_T.setdefault(T, []).append((run_seed(k, e), e))
     if 23 not in by_T:
         return []
+    for runs in by_T.values():
+        runs.sort(key=lambda r: r[0])  # by seed
     stats = {T: mean_sd([rate(e)["mass_flow_g_per_s"] for _, e in runs]) for T, runs in by_T.items()}
     cell = lambda ms, fmt="{:.2f}", sdfmt="{:.2f}", unit="": (fmt.format(ms[0]) + unit + (f" +- {sdfmt.format(ms[1])}" if ms[1] is not None else "")
                                                                + f" ({ms[2]})")
@@ -106,9 +108,9 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
     m23 = stats[23]
     # The inflow over the same window: where the strip still fills or drains (dm/m_in away from 0)
     # the outflow's change and the inflow's bracket the steady one (docs/cases/incline_hightemp.md, "Session 12").
-    inflow = {T: float(np.mean([rate(e)["mass_inflow_g_per_s"] for _, e in runs])) for T, runs in by_T.items()}
+    inflow = {T: mean_sd([rate(e)["mass_inflow_g_per_s"] for _, e in runs])[0] for T, runs in by_T.items()}
     for T in sorted(by_T):
-        runs = sorted(by_T[T], key=lambda r: r[0])
+        runs = by_T[T]
         ms = stats[T]
         if T == 23:
             ch = "-"
