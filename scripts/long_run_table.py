@@ -8,7 +8,7 @@ Usage: scripts/long_run_table.py [--gransol build/gransol] [--json OUT.json] [--
 (--until T adds the rates over the second half of 0-T s with no steady test, the window of the
 2.5 s seed runs of sessions 5-7, so that longer runs compare on it)
 """
-import argparse, json, subprocess
+import argparse, json, os, subprocess, tomllib
 import numpy as np
 
 ap = argparse.ArgumentParser()
@@ -20,6 +20,18 @@ ap.add_argument("--window", type=float, default=0.5, help="window of the in/out 
 ap.add_argument("--until", type=float, help="also the rates over the second half of [0, UNTIL] with no steady test "
                 "(`gransol mass-flow --until UNTIL --band 0`), the window of the 2.5 s seed runs")
 args = ap.parse_args()
+
+
+
+def insertion_period(d):
+    """The period (s) shared by the run's repeating insertion regions (its case.toml), or None."""
+    try:
+        with open(os.path.join(d, "case.toml"), "rb") as fh:
+            periods = {r["period_s"] for r in tomllib.load(fh).get("insert", []) if "period_s" in r}
+    except (OSError, tomllib.TOMLDecodeError):
+        return None
+    return float(periods.pop()) if len(periods) == 1 else None
+
 
 out = {}
 for d in args.dirs:
@@ -44,7 +56,8 @@ for d in args.dirs:
         mf[label] = json.loads(subprocess.run([args.gransol, "mass-flow", d] + extra, check=True,
                                               capture_output=True, text=True).stdout)
     out[d] = {"case": summ["case"], "t_end_s": summ["observables"]["t_end_s"], "wall_s": summ["timing_s"]["total"],
-              "git_revision": summ["metadata"]["git_revision"], "seed": summ["metadata"].get("seed"), "windows": rows, "mass_flow": mf}
+              "git_revision": summ["metadata"]["git_revision"], "seed": summ["metadata"].get("seed"),
+              "insertion_period_s": insertion_period(d), "windows": rows, "mass_flow": mf}
     print(f"\n{d} ({summ['case']}, to {summ['observables']['t_end_s']:.2f} s, {summ['timing_s']['total'] / 60:.1f} min on "
           f"{summ['metadata']['threads']} thread(s), binary {summ['metadata']['git_revision']})\n")
     print("| window, s | inflow, g/s | outflow, g/s | held on the strip, g | particles at its end |")

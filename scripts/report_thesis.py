@@ -12,7 +12,7 @@ Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out DIR
 import glob, json, os, sys
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import roi_series, mean_sd, stiffness_check_lines, long_run_lines, steady_change_lines  # noqa: E402
+from run_series import roi_series, mean_sd, stiffness_check_lines, steady_section, TABLE_3_9, TABLE_3_10, EXPERIMENT_G_S  # noqa: E402
 
 import argparse
 ap = argparse.ArgumentParser()
@@ -165,9 +165,6 @@ else:
 lines += ["## Tables 3.9 and 3.10, Figure 3.7 (high-temperature incline, quick strip)", ""]
 # Table 3.9 (beta_1 g/s, beta_0 g; the model rows are the half-width domain) and Table 3.10 (t_s s,
 # inlet-outlet difference %).
-TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.88, -22.1), 800: (3.94, -30.4)}
-TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}
-EXPERIMENT_G_S = 12.7
 KEYS = ("mass_flow_g_per_s", "mass_inflow_g_per_s", "t_steady_s", "inlet_outlet_diff_pct")
 inc = {}  # T -> {"runs": [mass-flow JSON per seed], "<key>": [mean, sd, n] over the seeds that have it}
 if args.incline:
@@ -268,13 +265,7 @@ if inc:
     # and "Session 11"), from scripts/long_run_table.py's JSON.
     long_json = os.path.join(OUT, "incline_long.json")
     if os.path.exists(long_json):
-        long_runs = json.load(open(long_json))
-        lines += [""] + long_run_lines(long_runs)
-        steady = steady_change_lines(long_runs, {T: b1 for T, (b1, _) in TABLE_3_9.items()},
-                                     {T: d for T, (_, d) in TABLE_3_10.items()},
-                                     {T: ts for T, (ts, _) in TABLE_3_10.items()})
-        if steady:
-            lines += [""] + steady
+        lines += [""] + steady_section(json.load(open(long_json)))
     # Figure 3.7: mass out against time, every temperature and seed, full width.
     import matplotlib
     matplotlib.use("Agg")

@@ -2,11 +2,17 @@
 check_sensitivity_stiffness.py). SI units: positions m, velocities m/s, times s."""
 import glob, os, re
 import numpy as np
-import h5py
+
+# The thesis's Chapter 3 numbers the report compares with (half width, as printed).
+TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.88, -22.1), 800: (3.94, -30.4)}  # T C: (beta_1 g/s, beta_0 g)
+TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}  # T C: (t_s s, inlet-outlet difference %)
+EXPERIMENT_G_S = 12.7  # Table 3.9: the experiment's mass flow at 23 C, full width, g/s
+DEFAULT_PERIOD_S = 0.03  # the insertion period of regions 1-3 in cases/incline_hightemp (docs/cases/incline_hightemp.md)
 
 
 def roi_series(d, x0, x1):
     """(t, mean speed of the particles with centres in x0 <= x <= x1) for every snapshot of run d"""
+    import h5py  # only this reader needs it
     out = []
     for f in sorted(glob.glob(os.path.join(d, "snapshots", "snap_*.h5"))):
         with h5py.File(f, "r") as h:
@@ -49,13 +55,15 @@ def case_temperature_C(case):
 def long_run_lines(long_runs):
     """Markdown lines for the Chapter 3 runs taken past 2.5 s (scripts/long_run_table.py's JSON)."""
     lines = ["**Runs taken past 2.5 s** (outlet removal batched within 100 steps; scripts/long_run_table.py, "
-             "docs/cases/incline_hightemp.md \"Session 10\" to \"Session 12\"):", "",
-             "| case | seed | run ends, s | mass flow, g/s (0.04 s bins: from t_s, else the second half) | inflow, g/s | t_s, 0.04 s bins | t_s, 0.2 s bins |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
-    for k, e in sorted(long_runs.items(), key=lambda ke: (case_temperature_C(ke[1]["case"]) or 0, run_seed(*ke))):
+             "docs/cases/incline_hightemp.md \"Session 10\" onwards):", "",
+             "| case | insertion period, s | seed | run ends, s | mass flow, g/s (0.04 s bins: from t_s, else the second half) | inflow, g/s | t_s, 0.04 s bins | t_s, 0.2 s bins |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for k, e in sorted(long_runs.items(), key=lambda ke: (case_temperature_C(ke[1]["case"]) or 0, run_period(*ke) or 0, run_seed(*ke))):
         a, b = e["mass_flow"]["bin 0.04 s"], e["mass_flow"]["bin 0.2 s"]
         ts = lambda m: f"{m['t_steady_s']:.2f}" if m.get("t_steady_s") is not None else "not steady"
-        lines.append(f"| {e['case']} | {run_seed(k, e)} | {e['t_end_s']:.2f} | {a['mass_flow_g_per_s']:.2f} | {a['mass_inflow_g_per_s']:.2f} | {ts(a)} | {ts(b)} |")
+        per = run_period(k, e)
+        lines.append(f"| {e['case']} | {'-' if per is None else f'{per:g}'} | {run_seed(k, e)} | {e['t_end_s']:.2f} | {a['mass_flow_g_per_s']:.2f} | "
+                     f"{a['mass_inflow_g_per_s']:.2f} | {ts(a)} | {ts(b)} |")
     return lines
 
 
@@ -68,6 +76,19 @@ def run_seed(key, entry):
     return int(m.group(1)) if m else 1
 
 
+def run_period(key, entry):
+    """The insertion period (s) of regions 1-3 of a run in scripts/long_run_table.py's JSON: its
+    recorded one, else the _P<period> of its directory name (<T>C_P<period>[_s<seed>]), else None."""
+    if entry.get("insertion_period_s") is not None:
+        return float(entry["insertion_period_s"])
+    m = re.search(r"_P(\d+(?:\.\d*)?)(?:_s\d+)?$", key.rstrip("/"))
+    return float(m.group(1)) if m else None
+
+
+def same_period(a, b):
+    return a is not None and b is not None and abs(a - b) <= 1e-9 * max(abs(a), abs(b))
+
+
 def window_spread(entry, from_s):
     """[mean, sd, n] of a long run's full-width outflow over its 0.5 s windows (scripts/long_run_table.py)
     that start at or after from_s: the spread of the steady rate within one run, which a single
@@ -76,7 +97,7 @@ def window_spread(entry, from_s):
     return mean_sd([w["outflow_g_s"] for w in entry["windows"] if w["from_s"] >= from_s - 1e-6])
 
 
-def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts=None):
+def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts=None, period=DEFAULT_PERIOD_S):
     """Markdown lines for Tables 3.9 and 3.10 from the runs taken to steady state
     (scripts/long_run_table.py's JSON; one or more seeds per temperature). The rate of each run is
     `gransol mass-flow` with 0.2 s bins: from t_s where the steady test finds one, else over the
@@ -85,12 +106,14 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
     of the two means' standard errors; shown only where both have 2 or more seeds).
     thesis_beta1: {T in C: the thesis's half-width beta_1, g/s} (Table 3.9);
     thesis_diff_pct: {T in C: the thesis's inlet-outlet difference, %} (Table 3.10);
-    thesis_ts: {T in C: the thesis's steady onset t_s, s} (Table 3.10; picked by eye there)."""
+    thesis_ts: {T in C: the thesis's steady onset t_s, s} (Table 3.10; picked by eye there);
+    period: the insertion period (s) whose runs are tabulated (runs at other periods are left out:
+    the calibration's, calibration_lines)."""
     rate = lambda e: e["mass_flow"]["bin 0.2 s"]
     by_T = {}
     for k, e in long_runs.items():
         T = case_temperature_C(e["case"])
-        if T is not None:
+        if T is not None and same_period(run_period(k, e), period):
             by_T.setdefault(T, []).append((run_seed(k, e), e))
     if 23 not in by_T:
         return []
@@ -99,7 +122,7 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
     stats = {T: mean_sd([rate(e)["mass_flow_g_per_s"] for _, e in runs]) for T, runs in by_T.items()}
     cell = lambda ms, fmt="{:.2f}", sdfmt="{:.2f}", unit="": (fmt.format(ms[0]) + unit + (f" +- {sdfmt.format(ms[1])}" if ms[1] is not None else "")
                                                                + f" ({ms[2]})")
-    lines = ["**Tables 3.9 and 3.10 from the runs taken to steady state** (one contact loop; rate from `gransol mass-flow "
+    lines = [f"**Tables 3.9 and 3.10 from the runs taken to steady state** (insertion period {period:g} s; one contact loop; rate from `gransol mass-flow "
              "--bin 0.2`: from t_s where found, else the run's second half; mean +- sd over the seeds (n); the change "
              "against 23 C +- its standard error where both temperatures have 2 or more seeds):", "",
              "| T, C | seeds | run ends, s | binaries | window from, s | mass flow, g/s | change vs 23 C | thesis change "
@@ -133,4 +156,80 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
         wcell = lambda e: (lambda ws: cell(ws) if ws else "no whole window")(window_spread(e, rate(e)["mass_flow_window_from_s"]))
         per = ", ".join(f"s{sd} {rate(e)['mass_flow_g_per_s']:.2f} ({wcell(e)})" for sd, e in runs)
         lines.append(f"| {T} | {len(runs)} | {ends} | {bins} | {froms} | {cell(ms)} | {ch} | {th} | {ich} | {tsc} | {tht} | {cell(dm, '{:+.1f}', '{:.1f}', '%')} | {thd} | {per} |")
+    return lines
+
+
+def calibration_lines(long_runs, target_g_s=EXPERIMENT_G_S, reference_period=DEFAULT_PERIOD_S):
+    """Markdown lines for the insertion period's calibration at 23 C (issue: choose the period of
+    regions 1-3 so the 23 C run gives the experiment's 12.7 g/s). Per period: the steady outflow of
+    each seed (`gransol mass-flow --bin 0.2`, as in steady_change_lines), its mean, and the ratio to
+    the reference period's run of the same seed (common random numbers: the seeds' spread, 2% at
+    23 C, cancels from a ratio of paired runs). The period's predicted mean is the reference
+    period's mean over all its seeds times the mean paired ratio. The period giving target_g_s is
+    interpolated linearly between the two periods whose predicted means bracket it; none is given
+    when no two do (extrapolating a flow-limited inlet is not safe)."""
+    rate = lambda e: e["mass_flow"]["bin 0.2 s"]
+    by_P = {}
+    for k, e in long_runs.items():
+        P = run_period(k, e)
+        if case_temperature_C(e["case"]) == 23 and P is not None:
+            by_P.setdefault(round(P, 9), {})[run_seed(k, e)] = e
+    ref = next((by_P[P] for P in by_P if same_period(P, reference_period)), None)
+    if ref is None or len(by_P) < 2:
+        return []
+    ref_mean = mean_sd([rate(e)["mass_flow_g_per_s"] for e in ref.values()])
+    lines = [f"**The insertion period at 23 C** (regions 1-3; target {target_g_s:g} g/s, Table 3.9's experiment; steady outflow "
+             "from `gransol mass-flow --bin 0.2`; paired ratio: against the same seed at the reference period "
+             f"{reference_period:g} s; predicted mean: the reference's mean over its seeds times that ratio):", "",
+             "| period, s | seeds | outflow per seed, g/s | inflow per seed, g/s | mean outflow, g/s | paired ratio | predicted mean, g/s | against the target |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    pred = {}
+    for P in sorted(by_P):
+        runs = by_P[P]
+        seeds = sorted(runs)
+        out = ", ".join(f"s{s} {rate(runs[s])['mass_flow_g_per_s']:.2f}" for s in seeds)
+        inn = ", ".join(f"s{s} {rate(runs[s])['mass_inflow_g_per_s']:.2f}" for s in seeds)
+        ms = mean_sd([rate(runs[s])["mass_flow_g_per_s"] for s in seeds])
+        paired = [rate(runs[s])["mass_flow_g_per_s"] / rate(ref[s])["mass_flow_g_per_s"] for s in seeds if s in ref]
+        if same_period(P, reference_period):
+            r, pm = 1.0, ref_mean[0]
+        elif paired:
+            r = float(np.mean(paired))
+            pm = ref_mean[0] * r
+        else:
+            r, pm = None, None
+        if pm is not None:
+            pred[P] = pm
+        msd = f"{ms[0]:.2f}" + (f" +- {ms[1]:.2f}" if ms[1] is not None else "") + f" ({ms[2]})"
+        lines.append(f"| {P:g} | {len(seeds)} | {out} | {inn} | {msd} | {'-' if r is None else f'{r:.4f} ({len(paired)})'} | "
+                     f"{'-' if pm is None else f'{pm:.2f}'} | {'-' if pm is None else f'{100 * (pm / target_g_s - 1):+.1f}%'} |")
+    Ps = sorted(pred)
+    best = None
+    for a, b in zip(Ps, Ps[1:]):
+        ya, yb = pred[a] - target_g_s, pred[b] - target_g_s
+        if ya == 0:
+            best = a
+        elif ya * yb < 0:
+            best = a + (b - a) * ya / (ya - yb)
+        if best is not None:
+            break
+    if best is None and Ps and pred[Ps[-1]] == target_g_s:
+        best = Ps[-1]
+    lines += ["", f"Period for {target_g_s:g} g/s by linear interpolation of the predicted means: "
+              + (f"**{best:.4f} s**." if best is not None else "not bracketed by the periods run.")]
+    return lines
+
+
+def steady_section(long_runs):
+    """The report's lines for the runs taken past 2.5 s: their table, Tables 3.9-3.10 at the
+    default insertion period, and the period's calibration at 23 C where other periods were run.
+    scripts/report_thesis.py writes them; scripts/update_steady_section.py rewrites them in place."""
+    lines = long_run_lines(long_runs)
+    steady = steady_change_lines(long_runs, {T: b1 for T, (b1, _) in TABLE_3_9.items()},
+                                 {T: d for T, (_, d) in TABLE_3_10.items()}, {T: ts for T, (ts, _) in TABLE_3_10.items()})
+    if steady:
+        lines += [""] + steady
+    cal = calibration_lines(long_runs)
+    if cal:
+        lines += [""] + cal
     return lines

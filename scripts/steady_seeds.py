@@ -8,12 +8,15 @@ Each run is the quick case with the long-run settings of docs/cases/incline_high
 outflow to settle at that temperature (23-400 C: 3.5 s; 600 C: 4 s; 800 C: 5 s, where the held
 mass settles only from about 2.5 s). Directories: RUNS/<T>C_P0.03 (seed 1), RUNS/<T>C_P0.03_s<seed>.
 
-Usage: scripts/steady_seeds.py RUNS [--temperatures 23 800] [--seeds 1 2 3] [--jobs 2]
+Usage: scripts/steady_seeds.py RUNS [--temperatures 23 800] [--seeds 1 2 3] [--jobs 2] [--period P]
                                [--gransol build/gransol] [--json docs/report/incline_long.json] [--dry-run]
+--period P sets period_s of every repeating insertion region of the case (regions 1-3) to P
+seconds, in directories RUNS/<T>C_P<P>[_s<seed>] (the 23 C calibration of the period; without it
+the case's own period, 0.03 s).
 Cost, measured (sessions 10-12, one thread each, both cores busy): 31-44 min a run; 15 runs (5
 temperatures x 3 seeds) are about 9 core-hours.
 """
-import argparse, json, os, subprocess, sys
+import argparse, json, os, subprocess, sys, tomllib
 from concurrent.futures import ThreadPoolExecutor
 
 DURATION_S = {23: 3.5, 200: 3.5, 400: 3.5, 600: 4.0, 800: 5.0}
@@ -28,7 +31,10 @@ ap.add_argument("--jobs", type=int, default=2)
 ap.add_argument("--gransol", default=os.path.join(ROOT, "build", "gransol"))
 ap.add_argument("--json", default=os.path.join(ROOT, "docs", "report", "incline_long.json"))
 ap.add_argument("--dry-run", action="store_true", help="print the commands of the missing runs and stop")
+ap.add_argument("--period", type=float, help="insertion period of regions 1-3, s (default: the case's)")
 args = ap.parse_args()
+if args.period is not None and not args.period > 0:
+    sys.exit(f"steady_seeds.py: --period {args.period}: must be a positive time in seconds")
 
 for T in args.temperatures:
     if T not in DURATION_S:
@@ -38,8 +44,24 @@ if any(s < 1 for s in args.seeds):
     sys.exit("steady_seeds.py: --seeds must be 1 or more")
 
 
+def case_path(T):
+    return os.path.join(ROOT, "cases", "incline_hightemp", f"quick_{T}C.toml")
+
+
+def period_sets(T):
+    """--set options giving every insertion region with a period_s the period asked (none without --period)"""
+    if args.period is None:
+        return []
+    with open(case_path(T), "rb") as fh:
+        inserts = tomllib.load(fh).get("insert", [])
+    idx = [i for i, r in enumerate(inserts) if "period_s" in r]
+    if not idx:
+        sys.exit(f"steady_seeds.py: {case_path(T)} has no repeating insertion region (period_s) for --period")
+    return [x for i in idx for x in ("--set", f"insert.{i}.period_s={args.period!r}")]
+
+
 def run_dir(T, seed):
-    return os.path.join(args.runs, f"{T}C_P0.03" + ("" if seed == 1 else f"_s{seed}"))
+    return os.path.join(args.runs, f"{T}C_P{0.03 if args.period is None else args.period:g}" + ("" if seed == 1 else f"_s{seed}"))
 
 
 def completed(d):
@@ -50,9 +72,9 @@ def completed(d):
 
 
 def command(T, seed):
-    return [args.gransol, "run", os.path.join(ROOT, "cases", "incline_hightemp", f"quick_{T}C.toml"), "--out", run_dir(T, seed),
+    return [args.gransol, "run", case_path(T), "--out", run_dir(T, seed),
             "--threads", "1", "--set", f"run.duration_s={DURATION_S[T]}", "--set", "contact.outlet_delete_within_steps=100",
-            "--set", f"run.seed={seed}"]
+            "--set", f"run.seed={seed}"] + period_sets(T)
 
 
 todo = [(T, s) for T in args.temperatures for s in args.seeds if not completed(run_dir(T, s))]

@@ -22,6 +22,10 @@ set_tests_properties(plot_script_on_tiny_run PROPERTIES ENVIRONMENT "${GRANSOL_T
 add_test(NAME report_steady_tables_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report_tables.py ${CMAKE_SOURCE_DIR}/scripts)
 set_tests_properties(report_steady_tables_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all report-table checks passed")
+# The committed report's steady-state section is what the committed run table (incline_long.json) gives.
+add_test(NAME report_steady_section_matches_run_table
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/update_steady_section.py --check)
+set_tests_properties(report_steady_section_matches_run_table PROPERTIES PASS_REGULAR_EXPRESSION "matches the JSON")
 # Reliability: SIGKILL at random moments, restart from the newest checkpoint, compare bit for bit.
 add_test(NAME kill_restart_cycles
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/kill_restart.py $<TARGET_FILE:gransol>

@@ -69,10 +69,41 @@ r600 = [l for l in rs.steady_change_lines(late, {}) if l.startswith("| 600 ")]
 check("600 C: a rate window with no whole 0.5 s window in it says so", len(r600) == 1 and "(no whole window)" in r600[0])
 check("no 23 C run: no table", rs.steady_change_lines({k: v for k, v in runs.items() if "23C" not in k}, {}) == [])
 
+# run_period: recorded period first, then the directory's _P<period>, else None.
+check("run_period: recorded period wins", rs.run_period("/r/23C_P0.03", {"insertion_period_s": 0.045}) == 0.045)
+check("run_period: _P<period> with a seed suffix", rs.run_period("/r/23C_P0.036_s2/", {}) == 0.036)
+check("run_period: _P<period> alone", rs.run_period("/r/23C_P0.03", {"insertion_period_s": None}) == 0.03)
+check("run_period: no period in the name", rs.run_period("/r/23C_long", {}) is None)
+
+# Calibration runs at other periods stay out of the steady table and go into the calibration's.
+cal = dict(runs, **{
+    "/r/23C_P0.036": run("incline_hightemp_quick_23C", 1, 11.4, 2.0, 2.0, 0.0, [(2.0, 11.4)], inflow=11.0),
+    "/r/23C_P0.04": run("incline_hightemp_quick_23C", 1, 10.8, 2.0, 2.0, 0.0, [(2.0, 10.8)]),
+    "/r/800C_P0.036": run("incline_hightemp_quick_800C", 1, 1.0, 2.5, None, 0.0, [(2.5, 1.0)], t_end=5.0),
+})
+rows_cal = {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]]
+            for l in rs.steady_change_lines(cal, {23: 6.0, 400: 7.5, 800: 3.0}) if l.startswith("| ") and l[2].isdigit()}
+check("steady table: runs at another insertion period left out", rows_cal[23][5] == "13.00 +- 1.41 (2)" and rows_cal[800][5] == "3.00 +- 1.41 (2)")
+cl = rs.calibration_lines(cal, 12.7)
+crow = {l.split("|")[1].strip(): [c.strip() for c in l.split("|")[1:-1]] for l in cl if l.startswith("| 0.")}
+check("calibration: one row per 23 C period", sorted(crow) == ["0.03", "0.036", "0.04"])
+# 0.036: paired ratio 11.4 / 12 = 0.95, predicted 13 x 0.95 = 12.35, -2.8% against 12.7; 0.04: 0.9, 11.70.
+check("calibration: paired ratio and predicted mean", crow["0.036"][5] == "0.9500 (1)" and crow["0.036"][6] == "12.35"
+      and crow["0.036"][7] == "-2.8%" and crow["0.04"][6] == "11.70" and crow["0.03"][6] == "13.00")
+check("calibration: per-seed outflow and inflow", crow["0.036"][2] == "s1 11.40" and crow["0.036"][3] == "s1 11.00"
+      and crow["0.03"][2] == "s1 12.00, s2 14.00")
+# 12.7 lies between 13.00 (0.03 s) and 12.35 (0.036 s): 0.03 + 0.006 x 0.30 / 0.65 = 0.03277 s.
+check("calibration: interpolated period", cl[-1].endswith(f"**{0.03 + 0.006 * 0.3 / 0.65:.4f} s**.") and "0.0328" in cl[-1])
+check("calibration: a target no two periods bracket", rs.calibration_lines(cal, 20.0)[-1].endswith("not bracketed by the periods run."))
+check("calibration: none without a second period", rs.calibration_lines(runs, 12.7) == [])
+sec = rs.steady_section(cal)
+heads = [next((i for i, l in enumerate(sec) if l.startswith(h)), -1) for h in ("**Runs taken", "**Tables 3.9", "**The insertion period")]
+check("steady section: long-run table, steady table and calibration, in order", -1 < heads[0] < heads[1] < heads[2])
+
 ll = rs.long_run_lines(runs)
 body = [l for l in ll if l.startswith("| incline")]
 check("long-run table: sorted by temperature, then seed",
-      [(l.split("|")[1].strip()[-4:].strip("_"), l.split("|")[2].strip()) for l in body]
+      [(l.split("|")[1].strip()[-4:].strip("_"), l.split("|")[3].strip()) for l in body]
       == [("23C", "1"), ("23C", "2"), ("400C", "1"), ("800C", "1"), ("800C", "2")])
 
 if failures:
