@@ -1,8 +1,9 @@
 // gransol bench: the standard case of issue 2, poured and settled once (cached as a checkpoint),
-// then 10,000 timed steps of the settled bed on 1 and on 2 threads.
+// then 10,000 timed steps of the settled bed on 1 and on 2 threads, --repeat rounds of them.
 #include "case.hpp"
 #include "simulation.hpp"
 #include <omp.h>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -11,7 +12,21 @@
 namespace fs = std::filesystem;
 using namespace gransol::app;
 
-int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads) {
+// Timed runs alternate the thread counts round by round (1, 2, ..., max, then again), so a drift
+// of this host's speed between minutes (docs/performance.md: up to 1.8x) hits every count alike;
+// each round's speedup is a ratio of runs minutes apart at most, and the reported figures are the
+// medians over the rounds (and the best, which is what earlier sessions quoted).
+static double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads, int repeat) {
+  if (timed_steps < 1 || max_threads < 1 || repeat < 1) {
+    std::fprintf(stderr, "gransol: error: bench: --steps, --max-threads and --repeat must be 1 or more\n");
+    return 2;
+  }
   const std::string ckpt = cache_dir + "/checkpoints/final.h5";
   if (!fs::exists(ckpt)) {
     std::fprintf(stderr, "bench: pouring and settling the standard bed (once; cached in %s)\n", cache_dir.c_str());
@@ -23,41 +38,53 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
     Simulation settle(load_case(case_path), o);
     if (settle.run() != 0) return 1;
   }
-  std::vector<std::pair<int, double>> rates;
+  std::vector<std::vector<double>> rate(max_threads);  // [threads - 1][round], particle-steps/s
   size_t n = 0, pairs = 0;
   long rebuilds = 0;
   double contacts = 0;
-  for (int t = 1; t <= max_threads; ++t) {
-    RunOptions o;
-    o.out_dir = cache_dir;
-    o.threads = t;
-    Simulation sim(load_case(case_path), o);
-    sim.read_checkpoint(ckpt);
-    auto& sys = sim.system();
-    sys.timers = {};
-    const long r0 = sys.rebuilds;
-    auto t0 = std::chrono::steady_clock::now();
-    sys.run(timed_steps);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    n = sys.p.n_local;
-    pairs = sys.pair_list_size();
-    rebuilds = sys.rebuilds - r0;
-    contacts = double(sys.contact_count());
-    rates.emplace_back(t, double(n) * timed_steps / s);
-    std::fprintf(stderr, "bench: %d thread(s): %.3f s, neighbour %.3f s, force %.3f s, integrate %.3f s\n", t, s,
-                 sys.timers.neighbor, sys.timers.force, sys.timers.integrate);
-  }
+  for (int r = 0; r < repeat; ++r)
+    for (int t = 1; t <= max_threads; ++t) {
+      RunOptions o;
+      o.out_dir = cache_dir;
+      o.threads = t;
+      Simulation sim(load_case(case_path), o);
+      sim.read_checkpoint(ckpt);
+      auto& sys = sim.system();
+      sys.timers = {};
+      const long r0 = sys.rebuilds;
+      auto t0 = std::chrono::steady_clock::now();
+      sys.run(timed_steps);
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      n = sys.p.n_local;
+      pairs = sys.pair_list_size();
+      rebuilds = sys.rebuilds - r0;
+      contacts = double(sys.contact_count());
+      rate[t - 1].push_back(double(n) * timed_steps / s);
+      std::fprintf(stderr, "bench: round %d, %d thread(s): %.3f s, neighbour %.3f s, force %.3f s, integrate %.3f s\n", r + 1, t, s,
+                   sys.timers.neighbor, sys.timers.force, sys.timers.integrate);
+    }
+  // Per round, the speedup of t threads over 1 thread of the same round.
+  std::vector<std::vector<double>> speedup(max_threads);
+  for (int t = 1; t <= max_threads; ++t)
+    for (int r = 0; r < repeat; ++r) speedup[t - 1].push_back(rate[t - 1][r] / rate[0][r]);
+  auto best = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   if (json) {
-    std::printf("{\"particles\": %zu, \"steps\": %ld, \"half_list_pairs_per_particle\": %.3f, \"contacts_per_particle\": %.3f, "
-                "\"rebuilds\": %ld, \"results\": [",
-                n, timed_steps, double(pairs) / n, contacts / n, rebuilds);
-    for (size_t i = 0; i < rates.size(); ++i)
-      std::printf("%s{\"threads\": %d, \"particle_steps_per_s\": %.6g}", i ? ", " : "", rates[i].first, rates[i].second);
+    std::printf("{\"particles\": %zu, \"steps\": %ld, \"rounds\": %d, \"half_list_pairs_per_particle\": %.3f, "
+                "\"contacts_per_particle\": %.3f, \"rebuilds\": %ld, \"results\": [",
+                n, timed_steps, repeat, double(pairs) / n, contacts / n, rebuilds);
+    for (int t = 1; t <= max_threads; ++t) {
+      std::printf("%s{\"threads\": %d, \"particle_steps_per_s\": %.6g, \"best_particle_steps_per_s\": %.6g, \"rounds_particle_steps_per_s\": [",
+                  t > 1 ? ", " : "", t, median(rate[t - 1]), best(rate[t - 1]));
+      for (int r = 0; r < repeat; ++r) std::printf("%s%.6g", r ? ", " : "", rate[t - 1][r]);
+      std::printf("], \"speedup_over_1_median\": %.4g}", median(speedup[t - 1]));
+    }
     std::printf("], \"particle_steps_per_s\": {");
-    for (size_t i = 0; i < rates.size(); ++i) std::printf("%s\"%d\": %.6g", i ? ", " : "", rates[i].first, rates[i].second);
-    std::printf("}, \"speedup_2_over_1\": %.4g}\n", rates.size() > 1 ? rates[1].second / rates[0].second : 1.0);
+    for (int t = 1; t <= max_threads; ++t) std::printf("%s\"%d\": %.6g", t > 1 ? ", " : "", t, median(rate[t - 1]));
+    std::printf("}, \"speedup_2_over_1\": %.4g}\n", max_threads > 1 ? median(speedup[1]) : 1.0);
   } else {
-    for (auto& [t, r] : rates) std::printf("%d thread(s): %.4g particle-steps/s (%.1f ns per particle-step)\n", t, r, 1e9 / r);
+    for (int t = 1; t <= max_threads; ++t)
+      std::printf("%d thread(s): %.4g particle-steps/s (%.1f ns per particle-step; median of %d round(s), best %.4g), speedup %.3gx\n", t,
+                  median(rate[t - 1]), 1e9 / median(rate[t - 1]), repeat, best(rate[t - 1]), median(speedup[t - 1]));
   }
   return 0;
 }

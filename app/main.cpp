@@ -27,7 +27,7 @@ using namespace gransol;
 using namespace gransol::app;
 namespace fs = std::filesystem;
 
-int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads);
+int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads, int repeat);
 int cmd_materials_eval(const std::string& pair, const std::vector<double>& T, bool json, const std::string& interp);
 int cmd_materials_list();
 int attach_thermal(Simulation& sim);
@@ -192,8 +192,9 @@ int main(int argc, char** argv) {
   bool bjson = false;
   long bsteps = 10000;
   std::string bcase = std::string(GRANSOL_SOURCE_DIR) + "/cases/bench/standard.toml", bcache = "build/bench_cache";
-  int bthreads = 2;
+  int bthreads = 2, brepeat = 1;
   bench->add_flag("--json", bjson, "print JSON");
+  bench->add_option("--repeat", brepeat, "rounds of timed runs, thread counts alternated (medians reported)")->check(CLI::PositiveNumber);
   bench->add_option("--case", bcase, "benchmark case");
   bench->add_option("--steps", bsteps, "timed steps");
   bench->add_option("--cache", bcache, "directory for the settled-bed checkpoint");
@@ -294,7 +295,7 @@ int main(int argc, char** argv) {
       return cmd_surface_velocity(sprof_dir, sprof_times, sprof_x0, sprof_x1, sprof_st);
     }
     if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale, mflow_crit, mflow_until);
-    if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads);
+    if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads, brepeat);
     if (*mlist) return cmd_materials_list();
     if (*meval) return cmd_materials_eval(pair, Ts, mjson, interp);
     if (*plot) {

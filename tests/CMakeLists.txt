@@ -22,6 +22,11 @@ set_tests_properties(plot_script_on_tiny_run PROPERTIES ENVIRONMENT "${GRANSOL_T
 add_test(NAME report_steady_tables_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report_tables.py ${CMAKE_SOURCE_DIR}/scripts)
 set_tests_properties(report_steady_tables_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all report-table checks passed")
+# gransol bench's JSON over rounds (--repeat) on a tiny bed: keys, medians, per-round speedups.
+add_test(NAME bench_json_rounds_on_tiny_bed
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_json.py $<TARGET_FILE:gransol>
+          ${CMAKE_CURRENT_SOURCE_DIR}/bench_tiny.toml ${CMAKE_BINARY_DIR}/bench_tiny_cache)
+set_tests_properties(bench_json_rounds_on_tiny_bed PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" PASS_REGULAR_EXPRESSION "all bench checks passed" TIMEOUT 120)
 # The committed report's steady-state section is what the committed run table (incline_long.json) gives.
 add_test(NAME report_steady_section_matches_run_table
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/update_steady_section.py --check)

@@ -1,0 +1,41 @@
+#!/usr/bin/python3
+"""`gransol bench --json --repeat 3` on a tiny bed (tests/bench_tiny.toml): the JSON's keys, one
+rate per round and thread count, the medians and bests taken over those rounds, and each
+thread count's median speedup the median of its per-round ratios. Checks the report, not the speed.
+
+Usage: check_bench_json.py GRANSOL CASE CACHE_DIR
+"""
+import json, shutil, statistics, subprocess, sys
+
+gransol, case, cache = sys.argv[1:4]
+shutil.rmtree(cache, ignore_errors=True)
+out = subprocess.run([gransol, "bench", "--json", "--case", case, "--cache", cache, "--steps", "20", "--repeat", "3",
+                      "--max-threads", "2"], check=True, capture_output=True, text=True).stdout
+j = json.loads(out)
+failures = []
+
+
+def check(what, ok):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        failures.append(what)
+
+
+check("keys", all(k in j for k in ("particles", "steps", "rounds", "results", "particle_steps_per_s", "speedup_2_over_1")))
+check("rounds and steps as asked", j["rounds"] == 3 and j["steps"] == 20 and j["particles"] > 100)
+res = {r["threads"]: r for r in j["results"]}
+check("one result per thread count", sorted(res) == [1, 2])
+for t, r in res.items():
+    v = r["rounds_particle_steps_per_s"]
+    check(f"{t} thread(s): three rounds, median and best of them", len(v) == 3 and
+          abs(r["particle_steps_per_s"] - statistics.median(v)) <= 1e-5 * max(v) and abs(r["best_particle_steps_per_s"] - max(v)) <= 1e-5 * max(v))
+    check(f"{t} thread(s): the summary's rate is the median", abs(j["particle_steps_per_s"][str(t)] - r["particle_steps_per_s"]) <= 1e-5 * max(v))
+ratios = [b / a for a, b in zip(res[1]["rounds_particle_steps_per_s"], res[2]["rounds_particle_steps_per_s"])]
+check("speedup: median of the per-round ratios", abs(j["speedup_2_over_1"] - statistics.median(ratios)) <= 2e-3 * statistics.median(ratios)
+      and res[1]["speedup_over_1_median"] == 1)
+bad = subprocess.run([gransol, "bench", "--case", case, "--cache", cache, "--repeat", "0"], capture_output=True, text=True)
+check("--repeat 0 refused", bad.returncode != 0 and "repeat" in bad.stderr)
+if failures:
+    print(f"{len(failures)} check(s) failed")
+    sys.exit(1)
+print("all bench checks passed")
