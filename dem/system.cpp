@@ -333,6 +333,29 @@ void DemSystem::build_ghosts() {
       }
     }
   }
+  // Ghosts in their owners' order (stable: an owner's images keep the order they were made in).
+  // The locals are sorted by cell, z slowest, and a periodic image sits in its owner's z layer, so
+  // the thread whose share of the locals holds an owner also updates its images (update_ghosts,
+  // split like the locals) and evaluates the pairs that reach them: the images' records stay in
+  // that thread's cache instead of passing between cores at every step.
+  const size_t ng = ghost_owner_.size();
+  if (ng > 1) {
+    std::vector<uint32_t> order(ng);
+    for (size_t g = 0; g < ng; ++g) order[g] = uint32_t(g);
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t u, uint32_t v) { return ghost_owner_[u] < ghost_owner_[v]; });
+    std::vector<uint32_t> perm(nl + ng);
+    for (size_t i = 0; i < nl; ++i) perm[i] = uint32_t(i);
+    std::vector<uint32_t> owner2(ng);
+    std::vector<Vec3> shift2(ng);
+    for (size_t g = 0; g < ng; ++g) {
+      perm[nl + g] = uint32_t(nl + order[g]);
+      owner2[g] = ghost_owner_[order[g]];
+      shift2[g] = ghost_shift_[order[g]];
+    }
+    p.permute(perm);
+    ghost_owner_.swap(owner2);
+    ghost_shift_.swap(shift2);
+  }
 }
 
 void DemSystem::build_pairs() {
