@@ -146,21 +146,32 @@ struct Grid {
   Vec3 lo;
   double inv_cs;
   int nx, ny, nz;
+  int axis[3] = {2, 1, 0};  // slowest to fastest varying axis of the cell index
   std::vector<uint32_t> start, items;  // CSR of particle indices per cell
   int cell_of(const Vec3& x) const {
-    int ix = std::clamp(int((x.x - lo.x) * inv_cs), 0, nx - 1);
-    int iy = std::clamp(int((x.y - lo.y) * inv_cs), 0, ny - 1);
-    int iz = std::clamp(int((x.z - lo.z) * inv_cs), 0, nz - 1);
-    return (iz * ny + iy) * nx + ix;
+    const int i[3] = {std::clamp(int((x.x - lo.x) * inv_cs), 0, nx - 1), std::clamp(int((x.y - lo.y) * inv_cs), 0, ny - 1),
+                      std::clamp(int((x.z - lo.z) * inv_cs), 0, nz - 1)};
+    const int n[3] = {nx, ny, nz};
+    return (i[axis[0]] * n[axis[1]] + i[axis[1]]) * n[axis[2]] + i[axis[2]];
   }
 };
 
-Grid make_grid(const std::vector<Vec3>& pos, size_t n, double cs) {
+// Cells of side cs over the n positions, particles listed per cell in index order. The cell index
+// runs z slowest (build_pairs relies on that layout), or, with longest_slowest, along the axes by
+// the particles' extent, longest slowest: the order of the spatial sort, so that contiguous shares
+// of the particles (one per thread) are slabs across the longest extent, whose faces - where a
+// thread reads what the other wrote - are the domain's smallest cross-sections.
+Grid make_grid(const std::vector<Vec3>& pos, size_t n, double cs, bool longest_slowest = false) {
   Grid g;
   Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], pos[i][d]); hi[d] = std::max(hi[d], pos[i][d]); }
   if (n == 0) lo = hi = Vec3{0, 0, 0};
+  if (longest_slowest) {
+    int a[3] = {2, 1, 0};  // equal extents keep z, y, x order
+    std::stable_sort(a, a + 3, [&](int u, int v) { return hi[u] - lo[u] > hi[v] - lo[v]; });
+    for (int d = 0; d < 3; ++d) g.axis[d] = a[d];
+  }
   // Keep the grid no larger than ~8 cells per particle (sparse domains).
   for (;;) {
     double nc = 1;
@@ -258,7 +269,7 @@ void DemSystem::rebuild() {
     rebuilds_since_sort_ = 0;
     std::vector<Vec3> kp(keep.size());
     for (size_t k = 0; k < keep.size(); ++k) kp[k] = p.pos[keep[k]];
-    Grid g = make_grid(kp, kp.size(), cell_size_);
+    Grid g = make_grid(kp, kp.size(), cell_size_, true);
     perm.resize(keep.size());
     for (size_t k = 0; k < keep.size(); ++k) perm[k] = keep[g.items[k]];
   } else {
@@ -334,9 +345,10 @@ void DemSystem::build_ghosts() {
     }
   }
   // Ghosts in their owners' order (stable: an owner's images keep the order they were made in).
-  // The locals are sorted by cell, z slowest, and a periodic image sits in its owner's z layer, so
-  // the thread whose share of the locals holds an owner also updates its images (update_ghosts,
-  // split like the locals) and evaluates the pairs that reach them: the images' records stay in
+  // The locals are sorted by cell with the longest axis slowest (make_grid), so a thread's share
+  // is a slab across that axis, and an image along any other periodic direction lies in its
+  // owner's slab: the thread whose share holds an owner also updates its images (update_ghosts,
+  // split like the locals) and evaluates the pairs that reach them, so the images' data stay in
   // that thread's cache instead of passing between cores at every step.
   const size_t ng = ghost_owner_.size();
   if (ng > 1) {
