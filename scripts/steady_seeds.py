@@ -22,6 +22,8 @@ from concurrent.futures import ThreadPoolExecutor
 DURATION_S = {23: 3.5, 200: 3.5, 400: 3.5, 600: 4.0, 800: 5.0}
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+from run_series import DEFAULT_PERIOD_S  # noqa: E402  (the cases' period, and the report's)
 
 ap = argparse.ArgumentParser()
 ap.add_argument("runs")
@@ -61,7 +63,7 @@ def period_sets(T):
 
 
 def run_dir(T, seed):
-    return os.path.join(args.runs, f"{T}C_P{0.03 if args.period is None else args.period:g}" + ("" if seed == 1 else f"_s{seed}"))
+    return os.path.join(args.runs, f"{T}C_P{DEFAULT_PERIOD_S if args.period is None else args.period:g}" + ("" if seed == 1 else f"_s{seed}"))
 
 
 def completed(d):
