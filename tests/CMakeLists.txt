@@ -66,11 +66,14 @@ add_test(NAME chapter3_full_geometry_first_500_steps
           --overwrite --quiet --set run.duration_s=1e-5 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
 set_tests_properties(chapter3_full_geometry_first_500_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300)
 # The Chapter 2 hopper (cases/hopper, an assumed shape: docs/cases/hopper.md): the quick strip's
-# fill of about 47,000 Table 2.4 spheres at phi 0.5 and 200 steps of its release.
-add_test(NAME hopper_quick_fill_and_first_200_steps
+# fill of about 47,000 Table 2.4 spheres at phi 0.5 and its first 6 ms. Until session 14 this test
+# ran 200 steps and passed while the case could not run: with the resin at E / 1e4 the hopper's
+# head pressed the fill into the gate past the 5% overlap alarm at t = 5.4 ms (step 3600); the
+# run stops itself (exit 4) if that comes back.
+add_test(NAME hopper_quick_fill_and_first_6ms
   COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/hopper/quick_cdt.toml --out ${CMAKE_BINARY_DIR}/hopper_quick_first_steps
-          --overwrite --quiet --set run.duration_s=3e-4 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
-set_tests_properties(hopper_quick_fill_and_first_200_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 600)
+          --overwrite --quiet --set run.duration_s=6e-3 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
+set_tests_properties(hopper_quick_fill_and_first_6ms PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 900)
 # The contact lists against an O(n^2) brute-force search on a real case (polydisperse Table 3.8
 # mix, periodic strip, walls, top-up insertions and an outlet), every 100 steps for 0.02 s
 # (gransol run --check-contacts; the unit tests do the same on boxes). Added in session 11 when

@@ -83,8 +83,23 @@ def write(fid, rolling):
          "nu = 0.25", "density_kg_m3 = 3900.0",
          '[materials.pair."carbobead_cp_rt:symmetry"]',
          "e = 0.52                            # particle-particle e (Table 2.9): collisions at the boundary, no shear",
-         "mu_s = 0.0", "mu_r = 0.0",
-         "", "[contact]", f'rolling = "{rolling}"                  # section 2.4.4: CDT against EPSD2',
+         "mu_s = 0.0", "mu_r = 0.0"]
+    # The quick form's resin: E / 1e4 takes the resin (2.8 GPa, Table 2.9) to 0.28 MPa, and the
+    # hopper's head then pressed the fill into the gate by 5.2% of a radius at t = 5.4 ms, past the
+    # 5% alarm (the first quick run, session 14); stiffened 10x it still reached 3.0% by 0.02 s.
+    # Stiffened 100x, the particle-resin contact (E* = 1.34e7 Pa after E / 1e4) is about as stiff
+    # as the particle-alumina one (1.43e7 Pa), so the time step stays set by contacts the case
+    # already has. Table 2.3 finds E moving the velocity by under 1.2% (section 2.3.3); the
+    # reduction is listed in docs/cases/hopper.md.
+    resin = "resin"
+    if quick:
+        resin = "resin_quick"
+        L += ["", "[materials.define.resin_quick]",
+              "E_Pa = 2.80e11                      # 100 x the resin's 2.80 GPa (Table 2.9): see make_cases.py",
+              "nu = 0.38                           # Table 2.9", "density_kg_m3 = 1200.0",
+              '[materials.pair."carbobead_cp_rt:resin_quick"]',
+              "e = 0.70                            # Table 2.9, particle-hopper", "mu_s = 0.80", "mu_r = 0.40"]
+    L += ["", "[contact]", f'rolling = "{rolling}"                  # section 2.4.4: CDT against EPSD2',
          "skin_m = 235.6e-6                   # Chapter 3's skin (section 3.3.1); Chapter 2 gives none",
          "", "[domain]", f"lo_m = [{x_lo:.4f}, 0.0, -0.002]", f"hi_m = [{L_FLOW + 0.005:.4f}, {W}, {H_OUT + 0.005:.4f}]",
          "periodic = [false, false, false]", f"incline_deg = {THETA_PLANE}                 # Table 2.1",
@@ -95,17 +110,17 @@ def write(fid, rolling):
          "origin_m = [0.0, 0.0, 0.0]", "normal = [0.0, 1.0, 0.0]",
          "", "[[wall]]", 'name = "side_yW"', 'type = "plane"', 'material = "symmetry"',
          f"origin_m = [0.0, {W}, 0.0]", "normal = [0.0, -1.0, 0.0]",
-         "", "[[wall]]", 'name = "hopper_back"', 'type = "rectangle"', 'material = "resin"             # Table 2.9',
+         "", "[[wall]]", 'name = "hopper_back"', 'type = "rectangle"', f'material = "{resin}"             # Table 2.9',
          f"corner_m = [{-L_HOPPER:.4f}, 0.0, 0.0]",
          f"# leaning back theta_hopper = {THETA_HOPPER} degrees from the plane normal; normal = edge1 x edge2 = (cos, 0, sin), into the hopper",
          f"edge1_m = [0.0, {W}, 0.0]", f"edge2_m = [{bx:.5f}, 0.0, {bz:.5f}]",
-         "", "[[wall]]", 'name = "hopper_gate_inside"', 'type = "rectangle"', 'material = "resin"',
+         "", "[[wall]]", 'name = "hopper_gate_inside"', 'type = "rectangle"', f'material = "{resin}"',
          f"corner_m = [0.0, 0.0, {H_GAP}]", "# normal -x, facing the hopper; the gap under it is h_gap (Table 2.1)",
          f"edge1_m = [0.0, 0.0, {H_OUT - H_GAP:.4f}]", f"edge2_m = [0.0, {W}, 0.0]",
-         "", "[[wall]]", 'name = "hopper_gate_outside"', 'type = "rectangle"', 'material = "resin"',
+         "", "[[wall]]", 'name = "hopper_gate_outside"', 'type = "rectangle"', f'material = "{resin}"',
          f"corner_m = [{T_GATE}, 0.0, {H_GAP}]", f"# normal +x, facing the plane downstream (walls are one-sided; the gate is {T_GATE * 1e3:g} mm thick, assumed)",
          f"edge1_m = [0.0, {W}, 0.0]", f"edge2_m = [0.0, 0.0, {H_OUT - H_GAP:.4f}]",
-         "", "[[wall]]", 'name = "hopper_gate_lip"', 'type = "rectangle"', 'material = "resin"',
+         "", "[[wall]]", 'name = "hopper_gate_lip"', 'type = "rectangle"', f'material = "{resin}"',
          f"corner_m = [0.0, 0.0, {H_GAP}]", "# the gate's lower edge, normal -z, over the particles leaving through the gap",
          f"edge1_m = [0.0, {W}, 0.0]", f"edge2_m = [{T_GATE}, 0.0, 0.0]",
          "", "[[insert]]", 'name = "hopper_fill"                # section 2.3.3: phi 0.5, no initial velocity',
