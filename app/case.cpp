@@ -192,6 +192,17 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     c.run.force_dt = s.flag("force_dt", false);
     c.run.particles_estimate = s.num("particles_estimate", 0, 0, 1e12);
     c.run.particles_estimate_source = s.str("particles_estimate_source", "");
+    c.run.initial_state_file = s.str("initial_state_file", "");
+    if (!c.run.initial_state_file.empty()) {
+      std::string f = c.run.initial_state_file;
+      if (f[0] != '/') {
+        auto slash = c.file.find_last_of('/');
+        if (slash != std::string::npos) f = c.file.substr(0, slash + 1) + f;
+      }
+      std::ifstream probe(f, std::ios::binary);
+      if (!probe) throw CaseError(s.where("initial_state_file") + ": cannot open the checkpoint '" + f + "'");
+      c.run.initial_state_file = f;
+    }
     s.finish();
   }
   // [output]
@@ -480,6 +491,9 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
         throw CaseError(name + ": wall '" + c.wall_names[w] + "' needs pair '" + c.material_names[a] + ":" +
                         c.material_names[c.walls[w].material] + "', which is not defined");
   }
+  // A warm start carries no per-particle thermal state (the thermal module's fields).
+  if (c.thermal.enabled && !c.run.initial_state_file.empty())
+    throw CaseError(name + ": key 'run.initial_state_file' starts a fixed-temperature case only; this case has [thermal] enabled");
   // Time step against the Rayleigh time.
   const double tR = case_rayleigh_time(c);
   if (std::isfinite(tR) && c.run.dt_s > c.run.dt_max_rayleigh_fraction * tR && !c.run.force_dt) {

@@ -23,6 +23,12 @@ struct RunSpec {
   // first fill is 22k particles, the steady bed about 190k), so the first fill alone under-prices it.
   double particles_estimate = 0;
   std::string particles_estimate_source;  // where the estimate comes from (free text, printed)
+  // A checkpoint whose particles and contact history start the run at t = 0 (a warm start), or ""
+  // to start empty. Path relative to the case file. The particles keep their positions,
+  // velocities, sizes, masses and contact history; their temperature and elastic compliances are
+  // this case's (so a bed settled at 23 C can start a run at 800 C); one-off insertions are
+  // skipped, repeating ones run from t = 0. (docs/cases/incline_hightemp.md, "Warm start")
+  std::string initial_state_file;
 };
 
 struct OutputSpec {

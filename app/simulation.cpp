@@ -337,6 +337,11 @@ void Simulation::write_checkpoint(const std::string& path) {
   f.attr("next_ckpt_step", double(next_ckpt_step_));
   f.attr("snapshot_index", double(snapshot_index_));
   f.attr("case_text", case_.text);
+  // What a warm start (RunSpec::initial_state_file) needs to map the particles onto another case.
+  std::string mat_names;
+  for (auto& m : case_.material_names) mat_names += m + "\n";
+  f.write_string("material_names", mat_names);
+  f.attr("wall_elements", double(sys_->walls.size()));
   f.attr("metadata", metadata_json());
   f.commit();
   output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -524,8 +529,88 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
   output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+void Simulation::load_initial_state(const std::string& path) {
+  const std::string what = "run.initial_state_file '" + path + "'";
+  auto f = io::H5File::open_read(path);
+  // The checkpoint's material names and wall count: written since session 14; older checkpoints
+  // carry their case text, which says the same.
+  std::vector<std::string> names;
+  double src_walls = -1;
+  if (f.exists("material_names")) {
+    names = split_lines(f.read_string("material_names"));
+    if (f.has_attr("wall_elements")) src_walls = f.read_attr_double("wall_elements");
+  } else if (f.has_attr("case_text")) {
+    Case src = load_case_text(f.read_attr_string("case_text"), path + " (the case text it was written with)");
+    names = src.material_names;
+    src_walls = double(src.walls.size());
+  } else {
+    throw CaseError(what + ": the checkpoint names neither its materials nor its case");
+  }
+  auto mat_src = f.read_int32("material");
+  std::vector<int32_t> to_case(names.size(), -1);
+  for (size_t k = 0; k < names.size(); ++k)
+    for (size_t j = 0; j < case_.material_names.size(); ++j)
+      if (case_.material_names[j] == names[k]) to_case[k] = int32_t(j);
+  auto ids = f.read_int64("id");
+  const size_t n_src = ids.size();
+  std::vector<int32_t> rem(n_src, 0);
+  if (f.exists("removed")) rem = f.read_int32("removed");
+  // Particles already past an outlet and awaiting deletion stay behind.
+  std::vector<size_t> keep;
+  for (size_t i = 0; i < n_src; ++i)
+    if (!(i < rem.size() && rem[i])) keep.push_back(i);
+  auto radius = f.read_doubles("radius"), mass = f.read_doubles("mass"), inv_mass = f.read_doubles("inv_mass"),
+       inv_inertia = f.read_doubles("inv_inertia");
+  auto pos = f.read_vec3("position"), vel = f.read_vec3("velocity"), omega = f.read_vec3("angular_velocity"),
+       force = f.read_vec3("force"), torque = f.read_vec3("torque"), pos_at_build = f.read_vec3("pos_at_build");
+  auto& p = sys_->p;
+  p.resize(0);
+  p.extra.clear();
+  p.resize(keep.size());
+  p.n_local = keep.size();
+  int64_t max_id = -1;
+  for (size_t j = 0; j < keep.size(); ++j) {
+    const size_t i = keep[j];
+    const int32_t ms = mat_src[i];
+    if (ms < 0 || size_t(ms) >= names.size()) throw CaseError(what + ": particle material index out of range");
+    if (to_case[ms] < 0) throw CaseError(what + ": its particles' material '" + names[ms] + "' is not one of this case's");
+    const auto [cn, ct] = compliances(case_, names[ms], case_.temperature_K);
+    p.id[j] = ids[i];
+    p.material[j] = to_case[ms];
+    p.radius[j] = radius[i]; p.mass[j] = mass[i]; p.inv_mass[j] = inv_mass[i]; p.inv_inertia[j] = inv_inertia[i];
+    p.pos[j] = pos[i]; p.vel[j] = vel[i]; p.omega[j] = omega[i]; p.force[j] = force[i]; p.torque[j] = torque[i];
+    p.pos_at_build[j] = pos_at_build[i];
+    p.temperature[j] = case_.temperature_K;
+    p.compl_n[j] = cn;
+    p.compl_t[j] = ct;
+    max_id = std::max(max_id, ids[i]);
+  }
+  sys_->removed.assign(p.n_local, 0);
+  auto hist = [&](const std::string& g) {
+    std::vector<DemSystem::HistoryRecord> h;
+    auto a = f.read_int64(g + "/a"), b = f.read_int64(g + "/b");
+    auto sh = f.read_vec3(g + "/shear"), ro = f.read_vec3(g + "/roll");
+    for (size_t i = 0; i < a.size(); ++i) h.push_back({a[i], b[i], sh[i], ro[i]});
+    return h;
+  };
+  // Wall history is keyed by wall element: kept only if the walls are as many as the checkpoint's
+  // (the same case family); otherwise the tangential springs start from zero.
+  const bool same_walls = src_walls == double(sys_->walls.size());
+  if (!same_walls && !opt_.quiet)
+    std::fprintf(stderr, "gransol: %s has %g wall elements against this case's %zu: wall contact history not carried over\n",
+                 what.c_str(), src_walls, sys_->walls.size());
+  sys_->time = 0;
+  sys_->step_count = 0;
+  sys_->rebuilds = 0;
+  sys_->set_next_id(max_id + 1);
+  sys_->restore_lists(hist("pair_history"), same_walls ? hist("wall_history") : std::vector<DemSystem::HistoryRecord>{});
+  sys_->outlet_events.clear();
+}
+
 int Simulation::run() {
   start_time_ = iso_now();
+  // A warm start's checkpoint is read and mapped onto this case before anything is written.
+  if (opt_.restart.empty() && !case_.run.initial_state_file.empty()) load_initial_state(case_.run.initial_state_file);
   prepare_output_dir();
   if (attach_module) attach_module(*this);
   // The thermal module runs before the insertions of the same step, while the contact lists are valid.
@@ -559,6 +644,12 @@ int Simulation::run() {
   if (!opt_.restart.empty()) {
     read_checkpoint(opt_.restart);
   } else {
+    if (!case_.run.initial_state_file.empty()) {
+      // The state was loaded (and checked) before the output directory was touched, above.
+      // One-off fills (Chapter 3's regions 4-6) are in the state already; repeating ones run.
+      for (auto& s : inserts_)
+        if (s->region.period <= 0) s->next_time = INFINITY;
+    }
     // Initial insertions at t = 0 happen before the first step.
     for (auto& s : inserts_) (*s)(*sys_);
     next_ts_step_ = 0;

@@ -58,6 +58,9 @@ public:
 
 private:
   void prepare_output_dir();
+  // The warm start of RunSpec::initial_state_file: particles and contact history from a checkpoint,
+  // with this case's temperature and compliances, at t = 0.
+  void load_initial_state(const std::string& path);
   std::pair<double, double> mass_in_out() const;  // kg inserted, kg out through outlets
   void record_timeseries();
   void write_snapshot();

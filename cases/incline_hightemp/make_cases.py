@@ -56,6 +56,15 @@ def fidelity(name):
         # the quick strip nearly arrests.
         return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=2 * STRIP_W,
                     note=f"periodic strip {2 * STRIP_W * 1e3:.3f} mm wide (twice the quick strip), E/1e4, first 80 mm of the plane, 3 s")
+    if name == "warm":
+        # The quick strip warm-started (session 14): from the 23 C strip at steady state (seed 3 at
+        # 3.5 s, states/steady_23C.h5) with this temperature's properties, for 1.5 s, so a run takes
+        # under 10 minutes on the 2 cores. It measures the steady rate only: t_s and beta_0 belong
+        # to a start from the empty plane. Checked against the quick runs in
+        # docs/cases/incline_hightemp.md, "Warm start".
+        return dict(E_scale=1e-4, dt=1.5e-6, duration=1.5, L2=0.080, strip=True, strip_w=STRIP_W,
+                    initial_state="states/steady_23C.h5",
+                    note=f"warm start from the 23 C steady strip, periodic strip {STRIP_W * 1e3:.3f} mm wide, E/1e4, first 80 mm of the plane, 1.5 s")
     return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=STRIP_W,
                 note=f"periodic strip {STRIP_W * 1e3:.3f} mm wide across the inlet, E/1e4, first 80 mm of the plane, 3 s")
 
@@ -92,6 +101,8 @@ def write(fid, T):
         f"dt_s = {f['dt']}",
         "seed = 1",
     ]
+    if f.get("initial_state"):
+        lines += [f'initial_state_file = "{f["initial_state"]}"   # the 23 C quick strip at 3.5 s (seed 3); one-off regions 4-6 skipped']
     if f["strip"]:
         k = f["strip_w"] / STRIP_W
         lines += [f"particles_estimate = {10500 * k:.0f}",
@@ -117,6 +128,7 @@ def write(fid, T):
         "[contact]",
         'rolling = "cdt"                     # section 3.2.1: CDT only',
         "skin_m = 235.6e-6                   # section 3.3.1",
+    ] + (["outlet_delete_within_steps = 100    # as every steady run (docs/performance.md, Session 8)"] if f.get("initial_state") else []) + [
         "",
         "[domain]",
     ]
@@ -212,7 +224,7 @@ def write(fid, T):
         fh.write("\n".join(lines) + "\n")
 
 
-for fid in ("full", "quick"):
+for fid in ("full", "quick", "warm"):
     for T in T_C:
         write(fid, T)
 for T in (23, 800):
