@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 using namespace gransol;
 using namespace gransol::app;
@@ -245,6 +246,100 @@ TEST_CASE("restart from a checkpoint equals the uninterrupted run bit for bit", 
   REQUIRE(replaced.run() == 0);
   CHECK_FALSE(fs::exists(base / "a/snapshots/snap_000099.h5"));
   CHECK_FALSE(fs::exists(base / "a/checkpoints/checkpoint.h5"));
+  fs::remove_all(base);
+}
+
+TEST_CASE("a warm start carries a checkpoint's bed into a hotter case: same spheres and contact history, this case's compliances, no second fill", "[outputs][restart][warm-start]") {
+  using Catch::Contains;
+  const fs::path base = fs::temp_directory_path() / ("gransol_warm_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  {  // the source: the bed settled for 0.02 s at 23 C
+    RunOptions o;
+    o.out_dir = (base / "src").string();
+    o.quiet = true;
+    Simulation a(load_case_text(bed_case(296.15, ""), "bed.toml"), o);
+    REQUIRE(a.run() == 0);
+  }
+  const std::string state = (base / "src/checkpoints/final.h5").string();
+  // The same bed case at 800 C, warm-started; 2e-7 s is zero steps of 5e-7 s, so the final
+  // checkpoint holds the state as loaded (after the t = 0 insertions, of which there are none:
+  // the case's insertions are one-off fills).
+  const std::vector<std::string> sets = {"run.initial_state_file=\"" + state + "\"", "run.duration_s=2e-7"};
+  RunOptions o;
+  o.out_dir = (base / "warm").string();
+  o.quiet = true;
+  // A second one-off fill, in the empty space above the bed: a warm start that ran it would add spheres.
+  const std::string second_fill = "[[insert]]\nlo_m = [0.0, 0.0, 0.010]\nhi_m = [0.004, 0.004, 0.012]\nphi = 0.3\n"
+                                  "material = \"carbobead_cp\"\ndistribution = \"table3_8_region1\"\n";
+  Case hot = load_case_text(bed_case(1073.15, "") + second_fill, "bed.toml", sets);
+  REQUIRE(hot.inserts.size() == 2);
+  Simulation w(hot, o);
+  REQUIRE(w.run() == 0);
+  auto fs_ = io::H5File::open_read(state);
+  auto fw = io::H5File::open_read((base / "warm/checkpoints/final.h5").string());
+  CHECK(fw.read_attr_double("time_s") == 0.0);
+  CHECK(fw.read_attr_double("step") == 0.0);
+  CHECK(fw.read_int64("id") == fs_.read_int64("id"));  // no second fill: a fill would add spheres
+  const auto xs = fs_.read_vec3("position"), xw = fw.read_vec3("position");
+  const auto vs = fs_.read_vec3("velocity"), vw = fw.read_vec3("velocity");
+  REQUIRE(xs.size() == xw.size());
+  REQUIRE(xs.size() > 100);
+  bool same = true;
+  for (size_t i = 0; i < xs.size(); ++i) same = same && xs[i] == xw[i] && vs[i] == vw[i];
+  CHECK(same);
+  CHECK(fw.read_doubles("radius") == fs_.read_doubles("radius"));
+  // Contact history by key: every touching pair's tangential spring carried over
+  const auto as = fs_.read_int64("pair_history/a"), aw = fw.read_int64("pair_history/a");
+  const auto bs = fs_.read_int64("pair_history/b"), bw = fw.read_int64("pair_history/b");
+  const auto ss = fs_.read_vec3("pair_history/shear"), sw = fw.read_vec3("pair_history/shear");
+  REQUIRE(as.size() > 50);
+  std::map<std::pair<int64_t, int64_t>, dem::Vec3> hs, hw;
+  for (size_t k = 0; k < as.size(); ++k) hs[{as[k], bs[k]}] = ss[k];
+  for (size_t k = 0; k < aw.size(); ++k) hw[{aw[k], bw[k]}] = sw[k];
+  CHECK(hs.size() == hw.size());
+  bool hist_same = true;
+  for (auto& [key, sh] : hs) hist_same = hist_same && hw.count(key) && hw[key] == sh;
+  CHECK(hist_same);
+  CHECK(fw.read_int64("wall_history/a").size() == fs_.read_int64("wall_history/a").size());
+  // The hot case's temperature and compliances (Table 3.4 E and nu at 800 C, E / 1e3), not the source's
+  const auto [cn800, ct800] = compliances(hot, "carbobead_cp", 1073.15);
+  const auto [cn23, ct23] = compliances(hot, "carbobead_cp", 296.15);
+  REQUIRE(cn800 != cn23);
+  const auto cnw = fw.read_doubles("compl_n"), ctw = fw.read_doubles("compl_t"), cns = fs_.read_doubles("compl_n");
+  const auto Tw = fw.read_doubles("temperature");
+  bool hot_props = true;
+  for (size_t i = 0; i < cnw.size(); ++i) hot_props = hot_props && cnw[i] == cn800 && ctw[i] == ct800 && Tw[i] == 1073.15 && cns[i] == cn23;
+  CHECK(hot_props);
+  // A run on from the warm state moves: the loaded lists and forces are usable
+  RunOptions o2;
+  o2.out_dir = (base / "warm2").string();
+  o2.quiet = true;
+  Simulation w2(load_case_text(bed_case(1073.15, ""), "bed.toml", {sets[0], "run.duration_s=0.002"}), o2);
+  REQUIRE(w2.run() == 0);
+  // Bad input, refused before anything is written: a missing file (at case load, naming the key)
+  try {
+    load_case_text(bed_case(1073.15, ""), "bed.toml", {"run.initial_state_file=\"no_such_state.h5\""});
+    FAIL("a missing initial state was accepted");
+  } catch (const CaseError& e) {
+    CHECK_THAT(e.what(), Contains("run.initial_state_file") && Contains("no_such_state.h5"));
+  }
+  // ... a state whose spheres are of a material the case does not have
+  std::string rt = bed_case(296.15, "");
+  rt.replace(rt.find("material = \"carbobead_cp\""), 25, "material = \"carbobead_cp_rt\"");
+  rt.replace(rt.find("material = \"alumina_board\""), 26, "material = \"alumina_rt\"");
+  RunOptions orr;
+  orr.out_dir = (base / "rt").string();
+  orr.quiet = true;
+  Simulation wrong(load_case_text(rt, "rt.toml", sets), orr);
+  CHECK_THROWS_WITH(wrong.run(), Contains("carbobead_cp") && Contains("not one of this case's"));
+  CHECK_FALSE(fs::exists(base / "rt/summary.json"));
+  // ... and a thermal case, whose per-sphere thermal state a checkpoint of this kind does not carry
+  try {
+    load_case_text(bed_case(1073.15, "[thermal]\ncoupling_interval_steps = 20\n"), "bed.toml", sets);
+    FAIL("a thermal warm start was accepted");
+  } catch (const CaseError& e) {
+    CHECK_THAT(e.what(), Contains("run.initial_state_file") && Contains("fixed-temperature"));
+  }
   fs::remove_all(base);
 }
 
