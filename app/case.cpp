@@ -201,7 +201,16 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
       }
       std::ifstream probe(f, std::ios::binary);
       if (!probe) throw CaseError(s.where("initial_state_file") + ": cannot open the checkpoint '" + f + "'");
-      c.run.initial_state_file = f;
+      if (f != c.run.initial_state_file) {
+        // The resolved case text (a run directory's case.toml) names the state by the path found
+        // here, so that it can be read again from anywhere.
+        c.run.initial_state_file = f;
+        toml::value again = parse_case_toml(c.text, name);
+        again.as_table()["run"].as_table()["initial_state_file"] = f;
+        std::ostringstream os;
+        os << again;
+        c.text = os.str();
+      }
     }
     s.finish();
   }

@@ -118,7 +118,11 @@ static int cmd_mass_flow(const std::string& dir, double scale, const analysis::S
   }
   if (!(scale > 0)) {
     scale = 1;
-    try { scale = load_case(dir + "/case.toml", {}).output.mass_flow_scale; } catch (const std::exception&) {}
+    try {
+      scale = load_case(dir + "/case.toml", {}).output.mass_flow_scale;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "gransol mass-flow: the run's case does not load (%s); rates are of the modelled domain (scale 1)\n", e.what());
+    }
   }
   const double t_end = ts["t_s"].empty() ? 0 : ts["t_s"].back();
   const auto f = analysis::steady_mass_flow(out["t_s"], out["mass_kg"], ts["t_s"], ts["mass_in_kg"], t_end, crit);

@@ -316,6 +316,12 @@ TEST_CASE("a warm start carries a checkpoint's bed into a hotter case: same sphe
   o2.quiet = true;
   Simulation w2(load_case_text(bed_case(1073.15, ""), "bed.toml", {sets[0], "run.duration_s=0.002"}), o2);
   REQUIRE(w2.run() == 0);
+  // A relative path is the case file's; the resolved text (a run's case.toml) names it in full
+  { std::ofstream(base / "hot.toml") << bed_case(1073.15, ""); }
+  const Case rel = load_case((base / "hot.toml").string(), {"run.initial_state_file=\"src/checkpoints/final.h5\""});
+  CHECK(rel.run.initial_state_file == state);
+  CHECK_THAT(rel.text, Contains(state));
+  CHECK(load_case_text(rel.text, "again.toml").run.initial_state_file == state);
   // Bad input, refused before anything is written: a missing file (at case load, naming the key)
   try {
     load_case_text(bed_case(1073.15, ""), "bed.toml", {"run.initial_state_file=\"no_such_state.h5\""});
