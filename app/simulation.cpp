@@ -347,6 +347,15 @@ void Simulation::write_checkpoint(const std::string& path) {
   output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// A checkpoint's contact history (pair_history or wall_history): keys a, b, shear spring, rolling torque.
+static std::vector<DemSystem::HistoryRecord> read_history(const io::H5File& f, const std::string& g) {
+  std::vector<DemSystem::HistoryRecord> h;
+  auto a = f.read_int64(g + "/a"), b = f.read_int64(g + "/b");
+  auto s = f.read_vec3(g + "/shear"), r = f.read_vec3(g + "/roll");
+  for (size_t i = 0; i < a.size(); ++i) h.push_back({a[i], b[i], s[i], r[i]});
+  return h;
+}
+
 static std::vector<std::string> split_lines(const std::string& s) {
   std::vector<std::string> out;
   std::istringstream ss(s);
@@ -382,13 +391,7 @@ void Simulation::read_checkpoint(const std::string& path) {
   p.pos_at_build = f.read_vec3("pos_at_build");
   for (auto& [k, v] : p.extra) v = f.read_doubles("extra/" + k);
   sys_->removed.assign(n, 0);
-  auto hist = [&](const std::string& g) {
-    std::vector<DemSystem::HistoryRecord> h;
-    auto a = f.read_int64(g + "/a"), b = f.read_int64(g + "/b");
-    auto s = f.read_vec3(g + "/shear"), r = f.read_vec3(g + "/roll");
-    for (size_t i = 0; i < a.size(); ++i) h.push_back({a[i], b[i], s[i], r[i]});
-    return h;
-  };
+  auto hist = [&](const std::string& g) { return read_history(f, g); };
   sys_->time = f.read_attr_double("time_s");
   sys_->step_count = long(f.read_attr_double("step"));
   sys_->rebuilds = long(f.read_attr_double("rebuilds"));
@@ -586,13 +589,7 @@ void Simulation::load_initial_state(const std::string& path) {
     max_id = std::max(max_id, ids[i]);
   }
   sys_->removed.assign(p.n_local, 0);
-  auto hist = [&](const std::string& g) {
-    std::vector<DemSystem::HistoryRecord> h;
-    auto a = f.read_int64(g + "/a"), b = f.read_int64(g + "/b");
-    auto sh = f.read_vec3(g + "/shear"), ro = f.read_vec3(g + "/roll");
-    for (size_t i = 0; i < a.size(); ++i) h.push_back({a[i], b[i], sh[i], ro[i]});
-    return h;
-  };
+  auto hist = [&](const std::string& g) { return read_history(f, g); };
   // Wall history is keyed by wall element: kept only if the walls are as many as the checkpoint's
   // (the same case family); otherwise the tangential springs start from zero.
   const bool same_walls = src_walls == double(sys_->walls.size());
