@@ -18,7 +18,7 @@ add_test(NAME plot_script_on_tiny_run
   COMMAND ${CMAKE_COMMAND} -DGRANSOL=$<TARGET_FILE:gransol> -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/plot_test_run
           -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.cmake)
 set_tests_properties(plot_script_on_tiny_run PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300)
-# The report's Chapter 3 steady-run tables (scripts/run_series.py) on synthetic runs worked out by hand.
+# The report's Chapter 3 steady-run tables (scripts/run_series.py) and the warm-start table (scripts/warm_table.py) on synthetic runs worked out by hand.
 add_test(NAME report_steady_tables_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report_tables.py ${CMAKE_SOURCE_DIR}/scripts)
 set_tests_properties(report_steady_tables_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all report-table checks passed")

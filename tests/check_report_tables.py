@@ -106,6 +106,32 @@ check("long-run table: sorted by temperature, then seed",
       [(l.split("|")[1].strip()[-4:].strip("_"), l.split("|")[3].strip()) for l in body]
       == [("23C", "1"), ("23C", "2"), ("400C", "1"), ("800C", "1"), ("800C", "2")])
 
+# scripts/warm_table.py: warm runs' window means from 0.5 s against the quick runs above (23 C 13 +- 1.41,
+# 400 C 15, 800 C 3 +- 1.41). Windows (from, to, out, in, held): 23 C out 12 and 14 -> 13; 800 C out 4 and
+# 2 -> 3, in 1 and 0 -> 0.5, held 0.30 -> 0.10 g = -200 mg; 400 C out 13 and 13 -> 13.
+import warm_table as wt  # noqa: E402
+
+
+def warm(case, ws, t_end=1.5, wall=600.0):
+    return {"case": case, "t_end_s": t_end, "wall_s": wall,
+            "windows": [{"from_s": a, "to_s": b, "outflow_g_s": o, "inflow_g_s": i, "held_g": h} for a, b, o, i, h in ws]}
+
+
+wr = {"/w/warm_23C": warm("incline_hightemp_warm_23C", [(0.0, 0.5, 99.0, 99.0, 0.0), (0.5, 1.0, 12.0, 13.0, 0.1), (1.0, 1.5, 14.0, 13.0, 0.1)]),
+      "/w/warm_800C": warm("incline_hightemp_warm_800C", [(0.0, 0.5, 9.0, 5.0, 0.5), (0.5, 1.0, 4.0, 1.0, 0.3), (1.0, 1.5, 2.0, 0.0, 0.1)], wall=900.0),
+      "/w/warm_400C": warm("incline_hightemp_warm_400C", [(0.5, 1.0, 13.0, 13.0, 0.0), (1.0, 1.5, 13.0, 13.0, 0.0)])}
+wl = wt.lines(wr, runs, 0.5)
+wrow = {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]] for l in wl if l.startswith("| ") and l[2].isdigit()}
+check("warm table: one row per temperature", sorted(wrow) == [23, 400, 800])
+check("warm table: window means from 0.5 s", wrow[23][3] == "13.00" and wrow[23][4] == "13.00" and wrow[800][3] == "3.00"
+      and wrow[800][4] == "0.50")
+check("warm table: held mass change in mg", wrow[800][5] == "-200" and wrow[23][5] == "+0")
+check("warm table: against the quick mean (3 / 3 - 1; 13 / 15 - 1)", wrow[800][7] == "+0.0%" and wrow[400][7] == "-13.3%"
+      and wrow[800][6] == "3.00 +- 1.41 (2)")
+check("warm table: changes vs 23 C, warm (3/13 - 1) and quick (15/13 - 1) and Table 3.9 (7.33/6.34 - 1)", wrow[800][8] == "-76.9%"
+      and wrow[400][9] == "+15.4%" and wrow[400][10] == "+15.6%" and wrow[23][8] == "-")
+check("warm table: wall time in minutes", wrow[800][2] == "15.0")
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
