@@ -58,10 +58,11 @@ def fidelity(name):
                     note=f"periodic strip {2 * STRIP_W * 1e3:.3f} mm wide (twice the quick strip), E/1e4, first 80 mm of the plane, 3 s")
     if name == "warm":
         # The quick strip warm-started (session 14): from the 23 C strip at steady state (seed 3 at
-        # 3.5 s, states/steady_23C.h5) with this temperature's properties, for 1.5 s, so a run takes
-        # under 10 minutes on the 2 cores. It measures the steady rate only: t_s and beta_0 belong
-        # to a start from the empty plane. Checked against the quick runs in
-        # docs/cases/incline_hightemp.md, "Warm start".
+        # 3.5 s, states/steady_23C.h5) with this temperature's properties, for 1.5 s. Meant as a
+        # quicker route to the steady rate; it is not one (the flow needs 0.75 to over 1.5 s to
+        # settle from the 23 C state, and at 800 C the inlet jams). Kept as that study and as a
+        # tool: docs/cases/incline_hightemp.md, "Session 14: a warm start". It measures no t_s or
+        # beta_0: those belong to a start from the empty plane.
         return dict(E_scale=1e-4, dt=1.5e-6, duration=1.5, L2=0.080, strip=True, strip_w=STRIP_W,
                     initial_state="states/steady_23C.h5",
                     note=f"warm start from the 23 C steady strip, periodic strip {STRIP_W * 1e3:.3f} mm wide, E/1e4, first 80 mm of the plane, 1.5 s")
