@@ -24,7 +24,8 @@ Unused (they describe the 80 mm experimental hopper outside the strip, or need F
 b_in, b_out = w_out, h_bot, h_in, w_gap, w_in, delta_in, delta_out.
 
 Fidelities: full = the thesis's model (8 mm strip, real E, 5 s); quick = a 2 mm strip (4.7 mean
-diameters, the frictionless side walls kept), E / 1e4, 5 s. Neither runs in 10 minutes here:
+diameters, the frictionless side walls kept), E / 1e4 with the resin walls stiffened 100x (below),
+5 s. Neither runs in 10 minutes here:
 `gransol info` prices both (docs/cases/hopper.md).
 """
 import math
