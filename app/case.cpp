@@ -169,6 +169,13 @@ static void check_region_faces_walls(const Case& c, const InsertSpec& in, const 
   }
 }
 
+// A path a case names (an STL mesh, a warm-start checkpoint): relative paths are the case file's.
+static std::string beside_case_file(const std::string& case_file, const std::string& f) {
+  if (f.empty() || f[0] == '/') return f;
+  const auto slash = case_file.find_last_of('/');
+  return slash == std::string::npos ? f : case_file.substr(0, slash + 1) + f;
+}
+
 Case load_case_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
   Case c;
   c.file = name;
@@ -194,11 +201,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     c.run.particles_estimate_source = s.str("particles_estimate_source", "");
     c.run.initial_state_file = s.str("initial_state_file", "");
     if (!c.run.initial_state_file.empty()) {
-      std::string f = c.run.initial_state_file;
-      if (f[0] != '/') {
-        auto slash = c.file.find_last_of('/');
-        if (slash != std::string::npos) f = c.file.substr(0, slash + 1) + f;
-      }
+      const std::string f = beside_case_file(c.file, c.run.initial_state_file);
       std::ifstream probe(f, std::ios::binary);
       if (!probe) throw CaseError(s.where("initial_state_file") + ": cannot open the checkpoint '" + f + "'");
       if (f != c.run.initial_state_file) {
@@ -362,11 +365,7 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
         for (auto& v : s.vec_list("vertices_m", 3)) vs.push_back(v3(v));
         els.push_back(make_polygon(vs, mi, group));
       } else {
-        std::string f = s.str_req("file");
-        if (!f.empty() && f[0] != '/') {
-          auto slash = c.file.find_last_of('/');
-          if (slash != std::string::npos) f = c.file.substr(0, slash + 1) + f;
-        }
+        const std::string f = beside_case_file(c.file, s.str_req("file"));
         els = read_stl(f, s.num("scale", 1.0, 0, 1e6, true), mi, group);
       }
     } catch (const CaseError&) {
