@@ -23,10 +23,17 @@ Per snapshot, in the case frame (x down the slope from the gate, z normal to the
 - mean speed (mass-weighted) of the particles on the plane, of the dense bed and of the dispersed
   region, m/s.
 
+With `--gransol BIN` it adds Figure 2.12: `gransol surface-velocity` over the PIV window (Table 2.1:
+x = 103.8-203.8 mm past the gate, drawn as L_p = x + 76.2 mm) at 2.38, 2.75 and 5 s, for the times
+each run reached, and section 2.4.4's findings measured as orderings of EPSD2 against CDT
+(thesis_findings), each "same ordering", "opposite ordering", "no consistent ordering", "not
+reached" or "not testable".
+
 Usage:
-  scripts/hopper_transient.py RUNS_DIR [--out DIR] [--every 0.1]
+  scripts/hopper_transient.py RUNS_DIR [--out DIR] [--every 0.1] [--gransol build/gransol]
 RUNS_DIR holds run directories named *cdt* and *epsd2*. Writes DIR/hopper_transient.json, a
-Markdown table (DIR/hopper_transient.md) and a figure (DIR/hopper_transient.png).
+Markdown table (DIR/hopper_transient.md) and figures (DIR/hopper_transient.png,
+DIR/figure2_12_surface_velocity_quick.png).
 """
 import argparse
 import glob
@@ -41,6 +48,15 @@ import numpy as np
 SECTION_M = 0.005                                        # Appendix A.4's 5 mm sections
 MONOLAYER_DEPTH_PER_D = math.pi / (3 * math.sqrt(3))     # 0.605: hexagonal layer of spheres
 LEADING_EDGE_QUANTILE = 0.999
+FIG_2_12_TIMES = (2.38, 2.75, 5.0)                       # section 2.4.4, Figure 2.12
+SNAP_TOL_S = 0.011                                       # gransol surface-velocity's default --window
+# Figure 2.12's window: Table 2.1 puts the PIV region, L_PIV = 100 mm long, L_stb = 103.8 mm past the
+# hopper (the gate, x = 0); Figure 2.12's axis, L_p = 180-280 mm, is that window counted from an origin
+# 76.2 mm upstream (docs/cases/hopper.md). The plane ends 246.4 mm past the gate, so 180-280 mm past
+# the gate would lie partly off it.
+PIV_WINDOW_M = (0.1038, 0.2038)
+PIV_95_M_S = 0.0215                                      # section 2.4.4's 95% interval
+LP_ORIGIN_SHIFT_M = 0.0762
 
 
 def read_snapshot(path):
@@ -98,26 +114,192 @@ def front_metrics(x, r, m, v, width, l_flow, section=SECTION_M):
     return out
 
 
-def run_series(run_dir, every):
+def snapshot_time(path):
+    import h5py
+    with h5py.File(path, "r") as f:
+        return float(f.attrs["time_s"])
+
+
+def pick_snapshots(times, every, at_times=(), tol=SNAP_TOL_S):
+    """Indices of the snapshots to tabulate: the first, then one every `every` s, the last, and for
+    each of `at_times` the nearest snapshot if one lies within `tol` s (the Figure 2.12 times)."""
+    chosen, next_t = set(), -1.0
+    for i, t in enumerate(times):
+        if t + 1e-9 < next_t and i != len(times) - 1:
+            continue
+        next_t = t + every - 1e-9 if next_t < 0 else next_t + every
+        chosen.add(i)
+    for ta in at_times:
+        if times:
+            i = int(np.argmin([abs(t - ta) for t in times]))
+            if abs(times[i] - ta) <= tol:
+                chosen.add(i)
+    return sorted(chosen)
+
+
+def run_series(run_dir, every, at_times=()):
     snaps = sorted(glob.glob(os.path.join(run_dir, "snapshots", "snap_*.h5")))
     if not snaps:
         raise SystemExit(f"hopper_transient.py: {run_dir}: no snapshots/snap_*.h5")
-    rows, m0, geom, next_t = [], None, None, -1.0
-    for p in snaps:
-        s = read_snapshot(p)
-        if geom is None:
+    times = [snapshot_time(p) for p in snaps]
+    rows, m0, geom = [], None, None
+    for i in pick_snapshots(times, every, at_times):
+        s = read_snapshot(snaps[i])
+        if geom is None:  # index 0 is always picked: the fill's mass is the reference
             geom = case_geometry(s["case"])
             m0 = float(s["m"].sum())
-        if s["t"] + 1e-9 < next_t and p != snaps[-1]:
-            continue
-        next_t = s["t"] + every - 1e-9 if next_t < 0 else next_t + every
         row = front_metrics(s["x"], s["r"], s["m"], s["v"], geom[0], geom[1])
         row["t_s"] = s["t"]
         # The same spheres summed in another (spatially sorted) order differ by rounding: no "-0.00".
         row["mass_out_kg"] = m0 - row["mass_total_kg"] if abs(m0 - row["mass_total_kg"]) > 1e-9 * m0 else 0.0
         row.pop("depth_m")
         rows.append(row)
-    return {"run": run_dir, "width_m": geom[0], "l_flow_m": geom[1], "mass_flow_scale": geom[2], "rows": rows}
+    return {"run": run_dir, "width_m": geom[0], "l_flow_m": geom[1], "mass_flow_scale": geom[2],
+            "t_last_s": times[-1], "rows": rows}
+
+
+def row_at(series, t, tol=SNAP_TOL_S):
+    """The tabulated row nearest t, if within tol s."""
+    rows = series["rows"]
+    if not rows:
+        return None
+    r = min(rows, key=lambda q: abs(q["t_s"] - t))
+    return r if abs(r["t_s"] - t) <= tol else None
+
+
+def window_mean(profile, lo=None):
+    """Mean over the sections that hold free-surface particles (of those with x >= lo, if given) of
+    one `gransol surface-velocity` profile, m/s; None if none does."""
+    v = [q for x, q in zip(profile["x_m"], profile["v_m_s"]) if q is not None and (lo is None or x >= lo)]
+    return float(np.mean(v)) if v else None
+
+
+def ordering(values, thesis_sign):
+    """Verdict on signed differences (EPSD2 - CDT, or later - earlier) against the thesis's sign."""
+    if all(v * thesis_sign > 0 for v in values):
+        return "same ordering"
+    if all(v * thesis_sign < 0 for v in values):
+        return "opposite ordering"
+    return "no consistent ordering"
+
+
+def surface_profiles(gransol, run_dir, t_last, times=FIG_2_12_TIMES, window=PIV_WINDOW_M):
+    """{t: profile} from `gransol surface-velocity` over the PIV window, for the times the run
+    reached (a snapshot within SNAP_TOL_S)."""
+    import subprocess
+    reached = [t for t in times if t <= t_last + SNAP_TOL_S]
+    if not reached:
+        return {}
+    r = subprocess.run([gransol, "surface-velocity", run_dir, "--from", str(window[0]), "--to", str(window[1]),
+                        "--times", *map(str, reached)], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{run_dir}: {r.stderr.strip()}")
+    return {t: next(p for p in json.loads(r.stdout)["profiles"] if abs(p["t_s"] - t) < 1e-9) for t in reached}
+
+
+def thesis_findings(series, profiles, times=FIG_2_12_TIMES):
+    """Section 2.4.4's findings, each measured as an ordering of CDT against EPSD2 (the measured
+    velocities are not in the text, and CDT is the thesis's stand-in for them: "within 95%
+    confidence interval of the measured velocities" at 5 s).
+
+    series: model -> run_series(); profiles: model -> {t: surface-velocity profile} (only the times
+    the run reached). Returns a list of dicts: finding, thesis (its words), measured, verdict, where
+    verdict is "same ordering", "opposite ordering", "no consistent ordering", "not reached" or
+    "not testable"."""
+    t_tr, t_ss = times[:-1], times[-1]
+    out = []
+
+    def have(model, t):
+        return model in profiles and t in profiles[model]
+
+    # 1. EPSD2 faster than the measurement (so than CDT) in the transient.
+    diffs = []
+    for t in t_tr:
+        if have("cdt", t) and have("epsd2", t):
+            a, b = window_mean(profiles["cdt"][t]), window_mean(profiles["epsd2"][t])
+            if a is not None and b is not None:
+                diffs.append((t, b - a))
+    row = {"finding": "EPSD2 over-predicts the transient's velocity",
+           "thesis": "\"The EPSD2 model over-predicted velocity in the transient regime\" (t = 2.38, 2.75 s)"}
+    if len(diffs) < len(t_tr):
+        row.update(measured="-", verdict="not reached")
+    else:
+        row.update(measured="; ".join(f"EPSD2 - CDT {d:+.3f} m/s at {t} s" for t, d in diffs),
+                   verdict=ordering([d for _, d in diffs], +1))
+    out.append(row)
+
+    # 2. EPSD2's dispersed region further upstream: its dense bed ends upstream of CDT's.
+    fr = []
+    for t in t_tr:
+        rc = row_at(series["cdt"], t) if "cdt" in series else None
+        re = row_at(series["epsd2"], t) if "epsd2" in series else None
+        if rc and re:
+            fr.append((t, rc["dense_front_m"], re["dense_front_m"]))
+    row = {"finding": "EPSD2's dispersed region lies further upstream (a lag)",
+           "thesis": "\"The dispersed, high-velocity flow regions for the EPSD2 cases were further upstream\""}
+    if len(fr) < len(t_tr):
+        row.update(measured="-", verdict="not reached")
+    else:
+        row.update(measured="; ".join(f"dense bed ends at {1e3 * c:.0f} (CDT) / {1e3 * e:.0f} mm (EPSD2) at {t} s"
+                                      for t, c, e in fr),
+                   verdict=ordering([e - c for _, c, e in fr], -1))
+    out.append(row)
+
+    # 3. EPSD2 under-predicts at steady state (5 s).
+    row = {"finding": "EPSD2 under-predicts the steady velocity",
+           "thesis": "\"systematically under-predicting the velocities during steady flow\" (t = 5 s)"}
+    if have("cdt", t_ss) and have("epsd2", t_ss):
+        a, b = window_mean(profiles["cdt"][t_ss]), window_mean(profiles["epsd2"][t_ss])
+        row.update(measured=f"EPSD2 - CDT {b - a:+.3f} m/s at {t_ss} s",
+                   verdict=ordering([b - a], -1))
+    else:
+        row.update(measured="-", verdict="not reached")
+    out.append(row)
+
+    # 4. CDT's dispersed region recedes: downstream velocities fall from 2.38 to 5 s.
+    row = {"finding": "CDT's dispersed region recedes from 2.38 to 5 s",
+           "thesis": "\"receding dispersed regions characterized by decreased downstream velocities\""}
+    if have("cdt", t_tr[0]) and have("cdt", t_ss):
+        x = profiles["cdt"][t_ss]["x_m"]
+        mid = 0.5 * (x[0] + x[-1])
+        a, b = window_mean(profiles["cdt"][t_tr[0]], mid), window_mean(profiles["cdt"][t_ss], mid)
+        if a is None or b is None:
+            row.update(measured="no free surface in the window's downstream half", verdict="not reached")
+        else:
+            row.update(measured=f"CDT downstream-half mean {a:.3f} m/s at {t_tr[0]} s, {b:.3f} m/s at {t_ss} s",
+                       verdict=ordering([b - a], -1))
+    else:
+        row.update(measured="-", verdict="not reached")
+    out.append(row)
+
+    out.append({"finding": "CDT at 5 s within the PIV 95% interval, mean difference < 10%",
+                "thesis": "\"within 95% confidence interval of the measured velocities ... <10%\"",
+                "measured": "-", "verdict": "not testable (the measured velocities are not in the text)"})
+    return out
+
+
+def findings_lines(findings):
+    lines = ["| finding (section 2.4.4) | the thesis | this project (one seed per model) | verdict |",
+             "| --- | --- | --- | --- |"]
+    lines += [f"| {f['finding']} | {f['thesis']} | {f['measured']} | {f['verdict']} |" for f in findings]
+    return lines
+
+
+def lead_summary(series):
+    """How often, over the snapshots both runs tabulate, EPSD2's dense front and leading edge are
+    downstream of CDT's, and the range of the differences, m."""
+    if "cdt" not in series or "epsd2" not in series:
+        return None
+    pairs = [(r, row_at(series["epsd2"], r["t_s"], 1e-3)) for r in series["cdt"]["rows"] if r["t_s"] > 0]
+    pairs = [(c, e) for c, e in pairs if e]
+    if not pairs:
+        return None
+    df = [e["dense_front_m"] - c["dense_front_m"] for c, e in pairs]
+    dl = [e["leading_edge_m"] - c["leading_edge_m"] for c, e in pairs]
+    return {"snapshots": len(pairs), "t_last_s": max(c["t_s"] for c, _ in pairs),
+            "epsd2_front_ahead": sum(d > 0 for d in df), "epsd2_front_behind": sum(d < 0 for d in df),
+            "front_diff_m": [min(df), max(df)], "epsd2_edge_ahead": sum(d > 0 for d in dl),
+            "edge_diff_m": [min(dl), max(dl)]}
 
 
 def table_lines(series):
@@ -139,28 +321,57 @@ def table_lines(series):
     return lines
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("runs", help="directory holding run directories named *cdt* and *epsd2*")
-    ap.add_argument("--out", default=None, help="output directory (default: RUNS)")
-    ap.add_argument("--every", type=float, default=0.1, help="tabulate a snapshot every this many s (default 0.1)")
-    ap.add_argument("--no-plot", action="store_true")
-    a = ap.parse_args(argv)
-    out = a.out or a.runs
-    os.makedirs(out, exist_ok=True)
-    series = {}
+def find_runs(runs):
+    """model -> the first run directory named *<model>* with snapshots."""
+    found = {}
     for model in ("cdt", "epsd2"):
-        ds = sorted(d for d in glob.glob(os.path.join(a.runs, f"*{model}*")) if os.path.isdir(os.path.join(d, "snapshots")))
+        ds = sorted(d for d in glob.glob(os.path.join(runs, f"*{model}*")) if os.path.isdir(os.path.join(d, "snapshots")))
         if ds:
-            series[model] = run_series(ds[0], a.every)
-    if not series:
-        sys.exit(f"hopper_transient.py: {a.runs}: no run directory named *cdt* or *epsd2* with snapshots")
-    json.dump(series, open(os.path.join(out, "hopper_transient.json"), "w"), indent=1)
-    lines = ["# The hopper's transient, CDT beside EPSD2 (scripts/hopper_transient.py)", "",
-             "Dense front: the end of the 5 mm sections holding at least one layer of spheres from the gate on; "
-             "leading edge: 99.9% of the plane's mass lies upstream of it.", ""] + table_lines(series)
-    open(os.path.join(out, "hopper_transient.md"), "w").write("\n".join(lines) + "\n")
-    if not a.no_plot:
+            found[model] = ds[0]
+    return found
+
+
+def hopper_report(runs, out, every=0.1, gransol=None, plot=True):
+    """The transient (and, with a gransol binary, Figure 2.12 over the PIV window and section 2.4.4's
+    findings) of the runs under `runs`. Writes out/hopper_transient.{json,md,png} (and
+    figure2_12_surface_velocity_quick.png); returns (Markdown lines, the JSON dict)."""
+    os.makedirs(out, exist_ok=True)
+    dirs = find_runs(runs)
+    if not dirs:
+        sys.exit(f"hopper_transient.py: {runs}: no run directory named *cdt* or *epsd2* with snapshots")
+    series = {m: run_series(d, every, FIG_2_12_TIMES) for m, d in dirs.items()}
+    profiles = {m: surface_profiles(gransol, d, series[m]["t_last_s"]) for m, d in dirs.items()} if gransol else {}
+    lead = lead_summary(series)
+    reached = ", ".join(f"{m.upper()} to t = {s['t_last_s']:.3f} s" for m, s in series.items())
+    lines = [f"Runs: {reached} (one seed each; the release lasts 5 s).", ""]
+    if lead:
+        lines += [f"EPSD2's dense front is downstream of CDT's at {lead['epsd2_front_ahead']} of {lead['snapshots']} "
+                  f"snapshots and upstream at {lead['epsd2_front_behind']} (EPSD2 - CDT: "
+                  f"{1e3 * lead['front_diff_m'][0]:+.0f} to {1e3 * lead['front_diff_m'][1]:+.0f} mm, 5 mm sections); "
+                  f"its leading edge is downstream at {lead['epsd2_edge_ahead']} ({1e3 * lead['edge_diff_m'][0]:+.0f} to "
+                  f"{1e3 * lead['edge_diff_m'][1]:+.0f} mm), up to t = {lead['t_last_s']:.2f} s.", ""]
+    lines += ["Dense front: the end of the 5 mm sections holding at least one layer of spheres from the gate on; "
+              "leading edge: 99.9% of the plane's mass lies upstream of it.", ""] + table_lines(series)
+    doc = {"series": series, "lead": lead}
+    if gransol:
+        findings = thesis_findings(series, profiles)
+        doc["findings"] = findings
+        doc["figure2_12"] = {m: {str(t): p for t, p in pr.items()} for m, pr in profiles.items()}
+        doc["piv_window_m"] = list(PIV_WINDOW_M)
+        lines += ["", f"Figure 2.12 over the PIV window, x = {1e3 * PIV_WINDOW_M[0]:.1f}-{1e3 * PIV_WINDOW_M[1]:.1f} mm "
+                  f"past the gate (Table 2.1; the figure's L_p = x + {1e3 * LP_ORIGIN_SHIFT_M:.1f} mm), 5 mm sections, "
+                  "snapshots within +-0.011 s (`gransol surface-velocity`):", "",
+                  "| t, s | CDT mean over the window, m/s | EPSD2 | EPSD2 - CDT |", "| --- | --- | --- | --- |"]
+        for t in FIG_2_12_TIMES:
+            v = {m: window_mean(profiles[m][t]) if t in profiles.get(m, {}) else None for m in ("cdt", "epsd2")}
+            f = lambda q: f"{q:.3f}" if q is not None else "not reached"
+            d = f"{v['epsd2'] - v['cdt']:+.3f}" if None not in v.values() else "-"
+            lines.append(f"| {t} | {f(v['cdt'])} | {f(v['epsd2'])} | {d} |")
+        lines += [""] + findings_lines(findings)
+    json.dump(doc, open(os.path.join(out, "hopper_transient.json"), "w"), indent=1)
+    open(os.path.join(out, "hopper_transient.md"), "w").write(
+        "\n".join(["# The hopper's transient, CDT beside EPSD2 (scripts/hopper_transient.py)", ""] + lines) + "\n")
+    if plot:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
@@ -180,6 +391,36 @@ def main(argv=None):
             ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(os.path.join(out, "hopper_transient.png"), dpi=120)
+        plt.close(fig)
+        if any(profiles.values()):
+            fig, axs = plt.subplots(1, 3, figsize=(11, 3.4), sharey=True)
+            for ax, t in zip(axs, FIG_2_12_TIMES):
+                for model, pr in profiles.items():
+                    if t not in pr:
+                        continue
+                    x = 1e3 * (np.array(pr[t]["x_m"]) + LP_ORIGIN_SHIFT_M)
+                    v = np.array([np.nan if q is None else q for q in pr[t]["v_m_s"]])
+                    # The PIV 95% interval (+-0.0215 m/s, section 2.4.4) on CDT for scale.
+                    ax.errorbar(x, v, yerr=PIV_95_M_S if model == "cdt" else None, label=model.upper(), marker="o", ms=3, lw=1)
+                ax.set_title(f"t = {t} s" + ("" if all(t in pr for pr in profiles.values()) else " (not reached)"))
+                ax.set_xlabel("L_p = x + 76.2 mm, mm")
+            axs[0].set_ylabel("free-surface velocity, m/s")
+            axs[0].legend()
+            fig.tight_layout()
+            fig.savefig(os.path.join(out, "figure2_12_surface_velocity_quick.png"), dpi=120)
+            plt.close(fig)
+    return lines, doc
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("runs", help="directory holding run directories named *cdt* and *epsd2*")
+    ap.add_argument("--out", default=None, help="output directory (default: RUNS)")
+    ap.add_argument("--every", type=float, default=0.1, help="tabulate a snapshot every this many s (default 0.1)")
+    ap.add_argument("--gransol", default=None, help="gransol binary: adds Figure 2.12 and section 2.4.4's findings")
+    ap.add_argument("--no-plot", action="store_true")
+    a = ap.parse_args(argv)
+    lines, _ = hopper_report(a.runs, a.out or a.runs, a.every, a.gransol, not a.no_plot)
     print("\n".join(lines))
 
 

@@ -289,52 +289,15 @@ if inc:
 else:
     lines += ["Not run: pass `--incline DIR` with runs named `<T>C_P<period>[_s<seed>]` (see docs/cases/incline_hightemp.md).", ""]
 lines += ["## Figure 2.12 (hopper, CDT against EPSD2)", ""]
-# The hopper's shape is assumed (Figure 2.5 is not in the text): docs/cases/hopper.md.
-FIG_2_12_TIMES = (2.38, 2.75, 5.0)
-PIV_95 = 0.0215  # m/s, the PIV 95% interval (section 2.4.4; cases/diagnosis/examples/figure2_12_piv_template.csv)
-hop = {}
+# The hopper's shape is assumed (Figure 2.5 is not in the text): docs/cases/hopper.md. The transient,
+# Figure 2.12 over the PIV window and section 2.4.4's findings: scripts/hopper_transient.py.
 if args.hopper:
-    import subprocess
-    for model in ("cdt", "epsd2"):
-        ds = sorted(glob.glob(os.path.join(args.hopper, f"*{model}*")))
-        ds = [d for d in ds if os.path.isdir(os.path.join(d, "snapshots"))]
-        if not ds:
-            continue
-        r = subprocess.run([args.gransol, "surface-velocity", ds[0], "--times", *map(str, FIG_2_12_TIMES)],
-                           capture_output=True, text=True)
-        if r.returncode == 0:
-            hop[model] = json.loads(r.stdout)
-        else:
-            lines += [f"{model.upper()} run `{ds[0]}`: {r.stderr.strip()}", ""]
-if hop:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, axs = plt.subplots(1, 3, figsize=(11, 3.4), sharey=True)
-    for ax, t in zip(axs, FIG_2_12_TIMES):
-        for model, js in hop.items():
-            pr = [p for p in js["profiles"] if abs(p["t_s"] - t) < 1e-9][0]
-            x = 1e3 * np.array(pr["x_m"]); v = np.array([np.nan if q is None else q for q in pr["v_m_s"]])
-            ax.errorbar(x, v, yerr=PIV_95 if model == "cdt" else None, label=model.upper(), marker="o", ms=3, lw=1)
-        ax.set_title(f"t = {t} s"); ax.set_xlabel("L_p, mm")
-    axs[0].set_ylabel("free-surface velocity, m/s"); axs[0].legend()
-    fig.tight_layout(); fig.savefig(os.path.join(OUT, "figure2_12_surface_velocity_quick.png"), dpi=120)
-    lines += [f"Runs: `{args.hopper}` (one seed each). Free-surface velocity in 5 mm sections, snapshots within +-0.011 s "
-              "(`gransol surface-velocity`); bars on CDT: the PIV 95% interval +-0.0215 m/s for scale (the measured values "
-              "are not in the text).", "", "| t, s | CDT mean over L_p, m/s | EPSD2 mean over L_p, m/s | EPSD2 - CDT |", "| --- | --- | --- | --- |"]
-    for t in FIG_2_12_TIMES:
-        row = []
-        for model in ("cdt", "epsd2"):
-            if model in hop:
-                pr = [p for p in hop[model]["profiles"] if abs(p["t_s"] - t) < 1e-9][0]
-                v = [q for q in pr["v_m_s"] if q is not None]
-                row.append(float(np.mean(v)) if v else None)
-            else:
-                row.append(None)
-        f = lambda q: f"{q:.3f}" if q is not None else "-"
-        d = f"{row[1] - row[0]:+.3f}" if None not in row else "-"
-        lines.append(f"| {t} | {f(row[0])} | {f(row[1])} | {d} |")
-    lines += ["", "![Figure 2.12 form](figure2_12_surface_velocity_quick.png)", ""]
+    import hopper_transient
+    hop_lines, hop = hopper_transient.hopper_report(args.hopper, OUT, every=0.5, gransol=args.gransol)
+    lines += [f"Run directories under `{args.hopper}`."] + hop_lines
+    lines += ["", "![The transient](hopper_transient.png)", ""]
+    if os.path.exists(os.path.join(OUT, "figure2_12_surface_velocity_quick.png")):
+        lines += ["![Figure 2.12 form](figure2_12_surface_velocity_quick.png)", ""]
     json.dump(hop, open(os.path.join(OUT, "hopper_quick.json"), "w"), indent=1)
 else:
     lines += [("Built (`cases/hopper`, docs/cases/hopper.md), not run. The hopper's shape is in Figure 2.5, which the "

@@ -92,7 +92,8 @@ for model, dense in (("quick_cdt", 10), ("quick_epsd2", 6)):
 
 check(f"the layer threshold lies between 20 and 100 spheres per section ({N_LAYER:.1f})", 20 < N_LAYER < 100)
 ht.main([WORK, "--out", os.path.join(WORK, "out")])
-js = json.load(open(os.path.join(WORK, "out", "hopper_transient.json")))
+doc0 = json.load(open(os.path.join(WORK, "out", "hopper_transient.json")))
+js = doc0["series"]
 check("both models read", set(js) == {"cdt", "epsd2"})
 check("geometry from the case text", js["cdt"]["width_m"] == W and js["cdt"]["l_flow_m"] == L_FLOW
       and js["cdt"]["mass_flow_scale"] == SCALE)
@@ -116,6 +117,64 @@ md = open(os.path.join(WORK, "out", "hopper_transient.md")).read()
 check("the table's full-width mass out at 0.1 s (10 spheres x 0.1 mg x 25.4 = 0.03 g)", "| 0.1 | 0.03 | 0.03 |" in md)
 check("the table's fronts (CDT 50 / 79 mm, EPSD2 30 / 79 mm)", "| 50 / 79 | 30 / 79 |" in md)
 check("the figure written", os.path.getsize(os.path.join(WORK, "out", "hopper_transient.png")) > 10000)
+
+# Which snapshots are tabulated: the first, one per `every`, the last, and the nearest to each
+# Figure 2.12 time when within 0.011 s.
+times = [0.0, 0.01, 0.02, 0.05, 0.1, 0.11, 0.2, 0.23, 0.3]
+check("picked: 0, 0.1, 0.2, 0.3 and 0.23 for t = 0.22", ht.pick_snapshots(times, 0.1, (0.22,)) == [0, 4, 6, 7, 8])
+check("a time 0.02 s from every snapshot adds none", ht.pick_snapshots(times, 0.1, (0.15,)) == [0, 4, 6, 8])
+check("the run's last time recorded", js["cdt"]["t_last_s"] == 0.1)
+check("EPSD2's front behind CDT's by 20 mm at the one snapshot past t = 0", doc0["lead"]["snapshots"] == 1
+      and doc0["lead"]["epsd2_front_behind"] == 1 and abs(doc0["lead"]["front_diff_m"][0] + 0.02) < 1e-12)
+
+
+# Section 2.4.4's findings as orderings, on hand-made rows and profiles.
+def series_of(fronts):
+    return {"rows": [{"t_s": t, "dense_front_m": f} for t, f in fronts.items()], "t_last_s": max(fronts)}
+
+
+def prof(vs, x0=0.1063):
+    return {"x_m": [x0 + 0.005 * k for k in range(len(vs))], "v_m_s": vs}
+
+
+T1, T2, T3 = ht.FIG_2_12_TIMES
+ser = {"cdt": series_of({T1: 0.15, T2: 0.17, T3: 0.2}), "epsd2": series_of({T1: 0.12, T2: 0.14, T3: 0.2})}
+pro = {"cdt": {T1: prof([0.2, 0.3, 0.5, 0.7]), T2: prof([0.2, 0.3, 0.4, 0.5]), T3: prof([0.2, 0.25, 0.3, 0.3])},
+       "epsd2": {T1: prof([0.3, 0.4, None, 0.8]), T2: prof([0.3, 0.3, 0.5, 0.5]), T3: prof([0.1, 0.2, 0.2, 0.2])}}
+fd = ht.thesis_findings(ser, pro)
+check("five findings", len(fd) == 5)
+check("EPSD2 faster at 2.38 and 2.75 s: same ordering (means skip empty sections: 0.5 vs 0.425)",
+      fd[0]["verdict"] == "same ordering" and "+0.075 m/s at 2.38" in fd[0]["measured"])
+check("EPSD2's dense bed ends upstream at both: same ordering", fd[1]["verdict"] == "same ordering")
+check("EPSD2 slower at 5 s: same ordering", fd[2]["verdict"] == "same ordering" and "-0.088" in fd[2]["measured"])
+check("CDT's downstream half slows from 0.6 to 0.3 m/s: same ordering",
+      fd[3]["verdict"] == "same ordering" and "0.600 m/s at 2.38" in fd[3]["measured"])
+check("the PIV comparison is not testable", fd[4]["verdict"].startswith("not testable"))
+ser["epsd2"]["rows"][1]["dense_front_m"] = 0.2
+pro["epsd2"][T3] = prof([0.3, 0.3, 0.3, 0.3])
+fd = ht.thesis_findings(ser, pro)
+check("ahead at one time, behind at the other: no consistent ordering", fd[1]["verdict"] == "no consistent ordering")
+check("EPSD2 faster at 5 s: opposite ordering", fd[2]["verdict"] == "opposite ordering")
+del pro["epsd2"][T2], pro["cdt"][T3]
+ser["epsd2"]["rows"] = ser["epsd2"]["rows"][:1]
+fd = ht.thesis_findings(ser, pro)
+check("times not reached are said so", [f["verdict"] for f in fd[:4]] == ["not reached"] * 4)
+
+# surface_profiles asks the binary only for the times the run reached, over the PIV window.
+fake = os.path.join(WORK, "fake_gransol")
+with open(fake, "w") as f:
+    f.write("#!/usr/bin/python3\nimport json, sys\na = sys.argv[1:]\nts = [float(t) for t in a[a.index('--times') + 1:]]\n"
+            "open(sys.argv[0] + '.args', 'w').write(' '.join(a))\n"
+            "print(json.dumps({'profiles': [{'t_s': t, 'x_m': [0.1063], 'v_m_s': [t]} for t in ts]}))\n")
+os.chmod(fake, 0o755)
+pr = ht.surface_profiles(fake, "RUN", 2.76)
+args = open(fake + ".args").read()
+check("profiles for 2.38 and 2.75 s only (run at 2.76 s)", sorted(pr) == [T1, T2] and pr[T2]["v_m_s"] == [T2])
+check("asked over the PIV window 103.8-203.8 mm", "--from 0.1038 --to 0.2038" in args and args.startswith("surface-velocity RUN"))
+check("a run short of 2.38 s asks nothing", ht.surface_profiles(fake, "RUN", 1.0) == {})
+lines, doc = ht.hopper_report(WORK, os.path.join(WORK, "out2"), 0.1, fake, plot=False)
+check("the report with a binary: a Figure 2.12 table marked not reached, and the findings",
+      "| 2.38 | not reached | not reached | - |" in lines and len(doc["findings"]) == 5)
 
 if failures:
     print(f"{len(failures)} hopper-transient check(s) failed")
