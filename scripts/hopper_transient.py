@@ -321,27 +321,10 @@ def table_lines(series):
     return lines
 
 
-def find_runs(runs):
-    """model -> the first run directory named *<model>* with snapshots."""
-    found = {}
-    for model in ("cdt", "epsd2"):
-        ds = sorted(d for d in glob.glob(os.path.join(runs, f"*{model}*")) if os.path.isdir(os.path.join(d, "snapshots")))
-        if ds:
-            found[model] = ds[0]
-    return found
-
-
-def hopper_report(runs, out, every=0.1, gransol=None, plot=True):
-    """The transient (and, with a gransol binary, Figure 2.12 over the PIV window and section 2.4.4's
-    findings) of the runs under `runs`. Writes out/hopper_transient.{json,md,png} (and
-    figure2_12_surface_velocity_quick.png); returns (Markdown lines, the JSON dict)."""
-    os.makedirs(out, exist_ok=True)
-    dirs = find_runs(runs)
-    if not dirs:
-        sys.exit(f"hopper_transient.py: {runs}: no run directory named *cdt* or *epsd2* with snapshots")
-    series = {m: run_series(d, every, FIG_2_12_TIMES) for m, d in dirs.items()}
-    profiles = {m: surface_profiles(gransol, d, series[m]["t_last_s"]) for m, d in dirs.items()} if gransol else {}
-    lead = lead_summary(series)
+def report_lines(doc):
+    """The Markdown of a hopper_report() document (also read back from its JSON, so the thesis
+    report's section can be checked against it without the runs: scripts/update_hopper_section.py)."""
+    series, lead = doc["series"], doc["lead"]
     reached = ", ".join(f"{m.upper()} to t = {s['t_last_s']:.3f} s" for m, s in series.items())
     lines = [f"Runs: {reached} (one seed each; the release lasts 5 s).", ""]
     if lead:
@@ -352,25 +335,65 @@ def hopper_report(runs, out, every=0.1, gransol=None, plot=True):
                   f"{1e3 * lead['edge_diff_m'][1]:+.0f} mm), up to t = {lead['t_last_s']:.2f} s.", ""]
     lines += ["Dense front: the end of the 5 mm sections holding at least one layer of spheres from the gate on; "
               "leading edge: 99.9% of the plane's mass lies upstream of it.", ""] + table_lines(series)
-    doc = {"series": series, "lead": lead}
-    if gransol:
-        findings = thesis_findings(series, profiles)
-        doc["findings"] = findings
-        doc["figure2_12"] = {m: {str(t): p for t, p in pr.items()} for m, pr in profiles.items()}
-        doc["piv_window_m"] = list(PIV_WINDOW_M)
+    if "findings" in doc:
+        fig = doc["figure2_12"]
         lines += ["", f"Figure 2.12 over the PIV window, x = {1e3 * PIV_WINDOW_M[0]:.1f}-{1e3 * PIV_WINDOW_M[1]:.1f} mm "
                   f"past the gate (Table 2.1; the figure's L_p = x + {1e3 * LP_ORIGIN_SHIFT_M:.1f} mm), 5 mm sections, "
                   "snapshots within +-0.011 s (`gransol surface-velocity`):", "",
                   "| t, s | CDT mean over the window, m/s | EPSD2 | EPSD2 - CDT |", "| --- | --- | --- | --- |"]
         for t in FIG_2_12_TIMES:
-            v = {m: window_mean(profiles[m][t]) if t in profiles.get(m, {}) else None for m in ("cdt", "epsd2")}
+            v = {m: window_mean(fig[m][str(t)]) if str(t) in fig.get(m, {}) else None for m in ("cdt", "epsd2")}
             f = lambda q: f"{q:.3f}" if q is not None else "not reached"
             d = f"{v['epsd2'] - v['cdt']:+.3f}" if None not in v.values() else "-"
             lines.append(f"| {t} | {f(v['cdt'])} | {f(v['epsd2'])} | {d} |")
-        lines += [""] + findings_lines(findings)
-    json.dump(doc, open(os.path.join(out, "hopper_transient.json"), "w"), indent=1)
-    open(os.path.join(out, "hopper_transient.md"), "w").write(
-        "\n".join(["# The hopper's transient, CDT beside EPSD2 (scripts/hopper_transient.py)", ""] + lines) + "\n")
+        lines += [""] + findings_lines(doc["findings"])
+    return lines
+
+
+SECTION_TITLE = "## Figure 2.12 (hopper, CDT against EPSD2)"
+
+
+def report_section(doc, runs_label):
+    """The thesis report's hopper section (scripts/report_thesis.py, scripts/update_hopper_section.py)."""
+    lines = [SECTION_TITLE, "", f"Run directories under `{runs_label}`. Cases `cases/hopper/quick_{{cdt,epsd2}}.toml` "
+             "(docs/cases/hopper.md: the hopper's shape is assumed, Figure 2.5 not being in the text)."]
+    lines += report_lines(doc) + ["", "![The transient](hopper_transient.png)", ""]
+    if any(doc.get("figure2_12", {}).values()):
+        lines += ["![Figure 2.12 form](figure2_12_surface_velocity_quick.png)", ""]
+    return lines
+
+
+def find_runs(runs):
+    """model -> the first run directory named *<model>* with snapshots."""
+    found = {}
+    for model in ("cdt", "epsd2"):
+        ds = sorted(d for d in glob.glob(os.path.join(runs, f"*{model}*")) if os.path.isdir(os.path.join(d, "snapshots")))
+        if ds:
+            found[model] = ds[0]
+    return found
+
+
+def hopper_report(runs, out, every=0.1, gransol=None, plot=True, write_text=True):
+    """The transient (and, with a gransol binary, Figure 2.12 over the PIV window and section 2.4.4's
+    findings) of the runs under `runs`. Writes out/hopper_transient.{json,md,png} (and
+    figure2_12_surface_velocity_quick.png; write_text=False: the figures only); returns (Markdown
+    lines, the JSON dict)."""
+    os.makedirs(out, exist_ok=True)
+    dirs = find_runs(runs)
+    if not dirs:
+        sys.exit(f"hopper_transient.py: {runs}: no run directory named *cdt* or *epsd2* with snapshots")
+    series = {m: run_series(d, every, FIG_2_12_TIMES) for m, d in dirs.items()}
+    profiles = {m: surface_profiles(gransol, d, series[m]["t_last_s"]) for m, d in dirs.items()} if gransol else {}
+    doc = {"runs": runs, "series": series, "lead": lead_summary(series)}
+    if gransol:
+        doc["findings"] = thesis_findings(series, profiles)
+        doc["figure2_12"] = {m: {str(t): p for t, p in pr.items()} for m, pr in profiles.items()}
+        doc["piv_window_m"] = list(PIV_WINDOW_M)
+    lines = report_lines(doc)
+    if write_text:
+        json.dump(doc, open(os.path.join(out, "hopper_transient.json"), "w"), indent=1)
+        open(os.path.join(out, "hopper_transient.md"), "w").write(
+            "\n".join(["# The hopper's transient, CDT beside EPSD2 (scripts/hopper_transient.py)", ""] + lines) + "\n")
     if plot:
         import matplotlib
         matplotlib.use("Agg")

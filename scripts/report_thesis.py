@@ -288,18 +288,16 @@ if inc:
     json.dump(inc, open(os.path.join(OUT, "incline_quick.json"), "w"), indent=1)
 else:
     lines += ["Not run: pass `--incline DIR` with runs named `<T>C_P<period>[_s<seed>]` (see docs/cases/incline_hightemp.md).", ""]
-lines += ["## Figure 2.12 (hopper, CDT against EPSD2)", ""]
 # The hopper's shape is assumed (Figure 2.5 is not in the text): docs/cases/hopper.md. The transient,
-# Figure 2.12 over the PIV window and section 2.4.4's findings: scripts/hopper_transient.py.
+# Figure 2.12 over the PIV window and section 2.4.4's findings: scripts/hopper_transient.py; the same
+# section is rewritten in place from hopper_quick.json by scripts/update_hopper_section.py.
 if args.hopper:
     import hopper_transient
-    hop_lines, hop = hopper_transient.hopper_report(args.hopper, OUT, every=0.5, gransol=args.gransol)
-    lines += [f"Run directories under `{args.hopper}`."] + hop_lines
-    lines += ["", "![The transient](hopper_transient.png)", ""]
-    if os.path.exists(os.path.join(OUT, "figure2_12_surface_velocity_quick.png")):
-        lines += ["![Figure 2.12 form](figure2_12_surface_velocity_quick.png)", ""]
+    _, hop = hopper_transient.hopper_report(args.hopper, OUT, every=0.25, gransol=args.gransol, write_text=False)
     json.dump(hop, open(os.path.join(OUT, "hopper_quick.json"), "w"), indent=1)
+    lines += hopper_transient.report_section(hop, args.hopper)
 else:
+    lines += ["## Figure 2.12 (hopper, CDT against EPSD2)", ""]
     lines += [("Built (`cases/hopper`, docs/cases/hopper.md), not run. The hopper's shape is in Figure 2.5, which the "
                "text lacks: the cases assume one from Table 2.1's dimensions and say which. Cost from `gransol info`: "
                "full (the thesis's 8 mm strip, 187,890 particles, real E, 5 s at dt 1.5e-8 s) 6.3e13 particle-steps, "

@@ -35,6 +35,11 @@ set_tests_properties(bench_json_rounds_on_tiny_bed PROPERTIES ENVIRONMENT "${GRA
 add_test(NAME report_steady_section_matches_run_table
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/update_steady_section.py --check)
 set_tests_properties(report_steady_section_matches_run_table PROPERTIES PASS_REGULAR_EXPRESSION "matches the JSON")
+# The report's hopper section (Figure 2.12, the transient, section 2.4.4's findings) is what
+# docs/report/hopper_quick.json gives (scripts/update_hopper_section.py).
+add_test(NAME report_hopper_section_matches_json
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/update_hopper_section.py --check)
+set_tests_properties(report_hopper_section_matches_json PROPERTIES PASS_REGULAR_EXPRESSION "matches the JSON")
 # Reliability: SIGKILL at random moments, restart from the newest checkpoint, compare bit for bit.
 add_test(NAME kill_restart_cycles
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/kill_restart.py $<TARGET_FILE:gransol>

@@ -175,6 +175,8 @@ check("a run short of 2.38 s asks nothing", ht.surface_profiles(fake, "RUN", 1.0
 lines, doc = ht.hopper_report(WORK, os.path.join(WORK, "out2"), 0.1, fake, plot=False)
 check("the report with a binary: a Figure 2.12 table marked not reached, and the findings",
       "| 2.38 | not reached | not reached | - |" in lines and len(doc["findings"]) == 5)
+check("the report's lines are the same read back from its JSON (update_hopper_section.py --check)",
+      ht.report_lines(json.loads(json.dumps(doc))) == lines and ht.report_section(doc, "R")[0] == ht.SECTION_TITLE)
 
 if failures:
     print(f"{len(failures)} hopper-transient check(s) failed")

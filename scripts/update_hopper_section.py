@@ -1,0 +1,46 @@
+#!/usr/bin/python3
+"""Rewrites, in place, the hopper part of docs/report/thesis_report.md (from its line "## Figure 2.12"
+to the next "## " heading or the end) from docs/report/hopper_quick.json, without the run
+directories the rest of the report is built from. With --runs it first recomputes that JSON and the
+section's figures from the hopper runs (scripts/hopper_transient.py, with a gransol binary for
+Figure 2.12); scripts/report_thesis.py --hopper writes the same lines (hopper_transient.report_section).
+
+Usage: scripts/update_hopper_section.py [--runs DIR --gransol BIN] [--json docs/report/hopper_quick.json]
+                                        [--report docs/report/thesis_report.md] [--check]
+(--check: exit 1 if the report is not what the JSON gives, write nothing)
+"""
+import argparse, json, os, sys
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import hopper_transient  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ap = argparse.ArgumentParser()
+ap.add_argument("--runs", help="directory of the hopper runs (*cdt*, *epsd2*): recompute the JSON and figures")
+ap.add_argument("--gransol", default=os.path.join(ROOT, "build", "gransol"))
+ap.add_argument("--json", default=os.path.join(ROOT, "docs", "report", "hopper_quick.json"))
+ap.add_argument("--report", default=os.path.join(ROOT, "docs", "report", "thesis_report.md"))
+ap.add_argument("--check", action="store_true")
+args = ap.parse_args()
+if args.runs and args.check:
+    sys.exit("update_hopper_section.py: --check compares with the JSON as it is; it does not take --runs")
+
+if args.runs:
+    _, doc = hopper_transient.hopper_report(args.runs, os.path.dirname(args.report), every=0.25, gransol=args.gransol, write_text=False)
+    json.dump(doc, open(args.json, "w"), indent=1)
+doc = json.load(open(args.json))
+text = open(args.report).read().rstrip("\n").split("\n")
+starts = [i for i, l in enumerate(text) if l == hopper_transient.SECTION_TITLE]
+if len(starts) != 1:
+    sys.exit(f"update_hopper_section.py: {args.report}: expected one line '{hopper_transient.SECTION_TITLE}', found {len(starts)}")
+a = starts[0]
+b = next((i for i in range(a + 1, len(text)) if text[i].startswith("## ")), len(text))
+section = hopper_transient.report_section(doc, doc.get("runs", "?"))
+while section and section[-1] == "":
+    section.pop()
+new = text[:a] + section + ([""] + text[b:] if b < len(text) else [])
+if args.check:
+    same = new == text
+    print("report's hopper section matches the JSON" if same else "report's hopper section differs from the JSON")
+    sys.exit(0 if same else 1)
+open(args.report, "w").write("\n".join(new) + "\n")
+print(f"rewrote lines {a + 1}-{b} of {args.report}")
