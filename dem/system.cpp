@@ -693,7 +693,16 @@ void DemSystem::compute_forces() {
   const double* im = p.inv_mass.data();
   const double* iI = p.inv_inertia.data();
   const double drag_mu = settings.drag_viscosity, drag_rho = settings.drag_gas_density;
-#pragma omp parallel for schedule(static) if (nl > kMinParallel)
+  // The wall candidates' closest points live per thread, outside the particle loop: declared in
+  // the loop, the 32 ClosestPoints (whose Vec3 zero-initialises) were cleared for every particle
+  // with a wall candidate, 1.3 kB of stores each (12% of this loop's time in the quick hopper,
+  // session 15, perf annotate). The static schedule splits the particles as before.
+  constexpr int kMax = 32;
+#pragma omp parallel if (nl > kMinParallel)
+  {
+  ClosestPoint cps[kMax];
+  bool touch[kMax];
+#pragma omp for schedule(static)
   for (size_t i = 0; i < nl; ++i) {
     Vec3 f = grav * m[i];
     if (drag_mu > 0) f += drag_force_schiller_naumann(v[i], 2.0 * R[i], drag_mu, drag_rho);
@@ -715,9 +724,6 @@ void DemSystem::compute_forces() {
     if (c1 > c0) {
       // Closest points first, then one contact per dedup group: faces win over edges/vertices; among
       // edge/vertex contacts of a group only the deepest counts (a sphere over a shared mesh edge).
-      constexpr int kMax = 32;
-      ClosestPoint cps[kMax];
-      bool touch[kMax];
       const int nc = int(std::min<uint32_t>(c1 - c0, kMax));
       for (int q = 0; q < nc; ++q) {
         const WallElement& we = walls_p[welem[c0 + q]];
@@ -776,6 +782,7 @@ void DemSystem::compute_forces() {
       vv[i] += f * (h * im[i]);
       ww[i] += tq * (h * iI[i]);
     }
+  }
   }
 }
 
