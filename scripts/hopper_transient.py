@@ -56,6 +56,12 @@ SNAP_TOL_S = 0.011                                       # gransol surface-veloc
 # the gate would lie partly off it.
 PIV_WINDOW_M = (0.1038, 0.2038)
 PIV_95_M_S = 0.0215                                      # section 2.4.4's 95% interval
+# The measured steady mass flow of the release: Table 3.9's "Experiment" row (beta_1 12.7 g/s,
+# beta_0 -42.1 g, Eq. 3.11). Chapter 2 gives no mass flow; section 3.5 says the 23 C model "was
+# compared to the room temperature experimental measurement in Chapter 2", so that row is taken as
+# this release's (full width, the same 246.4 mm plane). docs/cases/hopper.md.
+EXPERIMENT_BETA1_G_S = 12.7
+EXPERIMENT_BETA0_G = -42.1
 LP_ORIGIN_SHIFT_M = 0.0762
 
 
@@ -197,6 +203,31 @@ def surface_profiles(gransol, run_dir, t_last, times=FIG_2_12_TIMES, window=PIV_
     return {t: next(p for p in json.loads(r.stdout)["profiles"] if abs(p["t_s"] - t) < 1e-9) for t in reached}
 
 
+def mass_flow(gransol, run_dir):
+    """`gransol mass-flow RUN`: the Eq. 3.11 trendline after the steady-state onset, full width."""
+    import subprocess
+    r = subprocess.run([gransol, "mass-flow", run_dir], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{run_dir}: {r.stderr.strip()}")
+    return json.loads(r.stdout)
+
+
+def mass_flow_finding(flows):
+    """The steady outflow against Table 3.9's experiment: a number per model, not an ordering."""
+    row = {"finding": "Steady mass flow out of the plane",
+           "thesis": f"Table 3.9 'Experiment': beta_1 = {EXPERIMENT_BETA1_G_S} g/s, beta_0 = {EXPERIMENT_BETA0_G} g "
+                     "(taken as this release's)"}
+    if not flows or not all(f.get("steady_found") for f in flows.values()):
+        ends = ", ".join(f"{m.upper()} {f.get('mass_flow_g_per_s', 0):.2f} g/s over {f.get('mass_flow_window_from_s', 0):.2f}-"
+                         f"{f.get('t_end_s', 0):.2f} s" for m, f in flows.items())
+        row.update(measured=f"not steady yet ({ends})" if flows else "-", verdict="not reached")
+        return row
+    cells = [f"{m.upper()} {f['mass_flow_g_per_s']:.2f} g/s ({100 * (f['mass_flow_g_per_s'] / EXPERIMENT_BETA1_G_S - 1):+.1f}%), "
+             f"beta_0 {f['beta0_g']:.1f} g, steady from {f['t_steady_s']:.2f} s" for m, f in flows.items()]
+    row.update(measured="; ".join(cells), verdict="measured (one seed; see the spread caveat)")
+    return row
+
+
 def thesis_findings(series, profiles, times=FIG_2_12_TIMES):
     """Section 2.4.4's findings, each measured as an ordering of CDT against EPSD2 (the measured
     velocities are not in the text, and CDT is the thesis's stand-in for them: "within 95%
@@ -285,6 +316,18 @@ def findings_lines(findings):
     return lines
 
 
+def discharge_rate(series, span=0.5):
+    """Mass leaving the hopper (x < 0), full width, g/s, over the last `span` s of tabulated rows
+    (or the whole run if shorter), with that window; None with fewer than two rows past t = 0."""
+    rows = [r for r in series["rows"] if r["t_s"] > 0]
+    if len(rows) < 2:
+        return None
+    b = rows[-1]
+    a = min(rows[:-1], key=lambda r: abs(r["t_s"] - (b["t_s"] - span)))
+    rate = 1e3 * series["mass_flow_scale"] * (a["mass_hopper_kg"] - b["mass_hopper_kg"]) / (b["t_s"] - a["t_s"])
+    return rate, a["t_s"], b["t_s"]
+
+
 def lead_summary(series):
     """How often, over the snapshots both runs tabulate, EPSD2's dense front and leading edge are
     downstream of CDT's, and the range of the differences, m."""
@@ -333,6 +376,11 @@ def report_lines(doc):
                   f"{1e3 * lead['front_diff_m'][0]:+.0f} to {1e3 * lead['front_diff_m'][1]:+.0f} mm, 5 mm sections); "
                   f"its leading edge is downstream at {lead['epsd2_edge_ahead']} ({1e3 * lead['edge_diff_m'][0]:+.0f} to "
                   f"{1e3 * lead['edge_diff_m'][1]:+.0f} mm), up to t = {lead['t_last_s']:.2f} s.", ""]
+    dis = {m: discharge_rate(s) for m, s in series.items()}
+    if all(dis.values()):
+        lines += ["The hopper discharges (mass leaving x < 0, full width) " + ", ".join(
+            f"{d[0]:.1f} g/s ({m.upper()}, {d[1]:.2f}-{d[2]:.2f} s)" for m, d in dis.items())
+            + f"; the measured steady outflow of the plane is {EXPERIMENT_BETA1_G_S} g/s (Table 3.9's experiment).", ""]
     lines += ["Dense front: the end of the 5 mm sections holding at least one layer of spheres from the gate on; "
               "leading edge: 99.9% of the plane's mass lies upstream of it.", ""] + table_lines(series)
     if "findings" in doc:
@@ -386,7 +434,8 @@ def hopper_report(runs, out, every=0.1, gransol=None, plot=True, write_text=True
     profiles = {m: surface_profiles(gransol, d, series[m]["t_last_s"]) for m, d in dirs.items()} if gransol else {}
     doc = {"runs": runs, "series": series, "lead": lead_summary(series)}
     if gransol:
-        doc["findings"] = thesis_findings(series, profiles)
+        doc["mass_flow"] = {m: mass_flow(gransol, d) for m, d in dirs.items()}
+        doc["findings"] = thesis_findings(series, profiles) + [mass_flow_finding(doc["mass_flow"])]
         doc["figure2_12"] = {m: {str(t): p for t, p in pr.items()} for m, pr in profiles.items()}
         doc["piv_window_m"] = list(PIV_WINDOW_M)
     lines = report_lines(doc)

@@ -163,7 +163,10 @@ check("times not reached are said so", [f["verdict"] for f in fd[:4]] == ["not r
 # surface_profiles asks the binary only for the times the run reached, over the PIV window.
 fake = os.path.join(WORK, "fake_gransol")
 with open(fake, "w") as f:
-    f.write("#!/usr/bin/python3\nimport json, sys\na = sys.argv[1:]\nts = [float(t) for t in a[a.index('--times') + 1:]]\n"
+    f.write("#!/usr/bin/python3\nimport json, sys\na = sys.argv[1:]\n"
+            "if a[0] == 'mass-flow':\n    print(json.dumps({'steady_found': 0, 'mass_flow_g_per_s': 0.25, "
+            "'mass_flow_window_from_s': 0.05, 't_end_s': 0.1}))\n    sys.exit(0)\n"
+            "ts = [float(t) for t in a[a.index('--times') + 1:]]\n"
             "open(sys.argv[0] + '.args', 'w').write(' '.join(a))\n"
             "print(json.dumps({'profiles': [{'t_s': t, 'x_m': [0.1063], 'v_m_s': [t]} for t in ts]}))\n")
 os.chmod(fake, 0o755)
@@ -174,7 +177,19 @@ check("asked over the PIV window 103.8-203.8 mm", "--from 0.1038 --to 0.2038" in
 check("a run short of 2.38 s asks nothing", ht.surface_profiles(fake, "RUN", 1.0) == {})
 lines, doc = ht.hopper_report(WORK, os.path.join(WORK, "out2"), 0.1, fake, plot=False)
 check("the report with a binary: a Figure 2.12 table marked not reached, and the findings",
-      "| 2.38 | not reached | not reached | - |" in lines and len(doc["findings"]) == 5)
+      "| 2.38 | not reached | not reached | - |" in lines and len(doc["findings"]) == 6)
+check("the mass flow not steady is said so, with the rate so far",
+      doc["findings"][5]["verdict"] == "not reached" and "CDT 0.25 g/s over 0.05-0.10 s" in doc["findings"][5]["measured"])
+mf = ht.mass_flow_finding({"cdt": {"steady_found": 1, "mass_flow_g_per_s": 11.43, "beta0_g": -30.0, "t_steady_s": 2.5},
+                           "epsd2": {"steady_found": 1, "mass_flow_g_per_s": 13.97, "beta0_g": -40.0, "t_steady_s": 3.0}})
+check("steady flows against 12.7 g/s: -10.0% and +10.0%", "11.43 g/s (-10.0%)" in mf["measured"]
+      and "13.97 g/s (+10.0%)" in mf["measured"] and mf["verdict"].startswith("measured"))
+# Hopper discharge: the synthetic runs have one row past t = 0, too few for a rate.
+check("one row past t = 0: no discharge rate", ht.discharge_rate(js["cdt"]) is None)
+ser_d = {"mass_flow_scale": 25.4, "rows": [{"t_s": 0.0, "mass_hopper_kg": 5e-5}, {"t_s": 0.5, "mass_hopper_kg": 5e-5},
+                                           {"t_s": 0.9, "mass_hopper_kg": 4.5e-5}, {"t_s": 1.0, "mass_hopper_kg": 4e-5}]}
+dr = ht.discharge_rate(ser_d)
+check("discharge over the last 0.5 s: 1e-5 kg x 25.4 / 0.5 s = 0.508 g/s", abs(dr[0] - 0.508) < 1e-9 and dr[1:] == (0.5, 1.0))
 check("the report's lines are the same read back from its JSON (update_hopper_section.py --check)",
       ht.report_lines(json.loads(json.dumps(doc))) == lines and ht.report_section(doc, "R")[0] == ht.SECTION_TITLE)
 
