@@ -235,13 +235,15 @@ int main(int argc, char** argv) {
   auto* sprof = app.add_subcommand("surface-velocity", "free-surface velocity along the plane in sections at given times (Figure 2.12) as JSON");
   std::string sprof_dir;
   std::vector<double> sprof_times;
-  double sprof_x0 = 0.180, sprof_x1 = 0.280;
+  // Default window: Table 2.1's PIV region in the hopper case's frame (L_stb = 103.8 mm past the gate,
+  // L_PIV = 100 mm), which Figure 2.12 draws as L_p = 180-280 mm (docs/cases/hopper.md).
+  double sprof_x0 = 0.1038, sprof_x1 = 0.2038;
   analysis::ObservableSettings sprof_st;
   sprof_st.window_s = 0.011;
   sprof->add_option("dir", sprof_dir)->required();
   sprof->add_option("--times", sprof_times, "times, s (Figure 2.12: 2.38 2.75 5)")->required();
-  sprof->add_option("--from", sprof_x0, "first section's start along x, m (default 0.180)");
-  sprof->add_option("--to", sprof_x1, "last section's end along x, m (default 0.280)");
+  sprof->add_option("--from", sprof_x0, "first section's start along x, m (default 0.1038: Table 2.1's PIV window past the hopper gate)");
+  sprof->add_option("--to", sprof_x1, "last section's end along x, m (default 0.2038; Figure 2.12 draws the window as L_p = x + 0.0762)");
   sprof->add_option("--section", sprof_st.section_m, "section length, m (default 0.005, Appendix A.4)");
   std::string sprof_up = "z";
   sprof->add_option("--up", sprof_up, "the plane normal: z (incline_deg cases, cases/hopper; default) or y (the Chapter 3 cases)")
