@@ -540,9 +540,16 @@ void DemSystem::build_walls() {
       if (cp.dist < p.radius[i] + skin) per[i].push_back(uint32_t(w));
     }
   }
+  max_wall_candidates_ = 0;
   for (size_t i = 0; i < nl; ++i) {
     wall_off_[i + 1] = wall_off_[i] + uint32_t(per[i].size());
     wall_elem_.insert(wall_elem_.end(), per[i].begin(), per[i].end());
+    max_wall_candidates_ = std::max(max_wall_candidates_, per[i].size());
+  }
+  const size_t scratch = max_wall_candidates_ * size_t(std::max(1, omp_get_max_threads()));
+  if (wall_cp_scratch_.size() < scratch) {
+    wall_cp_scratch_.resize(scratch);
+    wall_touch_scratch_.resize(scratch);
   }
   const size_t nc = wall_elem_.size();
   wall_shear_.assign(nc, Vec3{});
@@ -693,15 +700,22 @@ void DemSystem::compute_forces() {
   const double* im = p.inv_mass.data();
   const double* iI = p.inv_inertia.data();
   const double drag_mu = settings.drag_viscosity, drag_rho = settings.drag_gas_density;
-  // The wall candidates' closest points live per thread, outside the particle loop: declared in
-  // the loop, the 32 ClosestPoints (whose Vec3 zero-initialises) were cleared for every particle
-  // with a wall candidate, 1.3 kB of stores each (12% of this loop's time in the quick hopper,
-  // session 15, perf annotate). The static schedule splits the particles as before.
-  constexpr int kMax = 32;
+  // The wall candidates' closest points live in per-thread scratch sized when the candidates were
+  // built (build_wall_candidates): declared in the loop as a 32-entry array, they were cleared for
+  // every particle with a wall candidate, 1.3 kB of stores each (12% of this loop's time in the
+  // quick hopper, session 15, perf annotate), and a particle's candidates past the 32nd were
+  // ignored. The static schedule splits the particles as before.
+  const size_t n_cand_max = max_wall_candidates_;
+  if (wall_cp_scratch_.size() < n_cand_max * size_t(omp_get_max_threads())) {  // the team grew since the build
+    wall_cp_scratch_.resize(n_cand_max * size_t(omp_get_max_threads()));
+    wall_touch_scratch_.resize(wall_cp_scratch_.size());
+  }
+  ClosestPoint* const cp_scratch = wall_cp_scratch_.data();
+  unsigned char* const touch_scratch = wall_touch_scratch_.data();
 #pragma omp parallel if (nl > kMinParallel)
   {
-  ClosestPoint cps[kMax];
-  bool touch[kMax];
+  ClosestPoint* const cps = cp_scratch + size_t(omp_get_thread_num()) * n_cand_max;
+  unsigned char* const touch = touch_scratch + size_t(omp_get_thread_num()) * n_cand_max;
 #pragma omp for schedule(static)
   for (size_t i = 0; i < nl; ++i) {
     Vec3 f = grav * m[i];
@@ -724,7 +738,7 @@ void DemSystem::compute_forces() {
     if (c1 > c0) {
       // Closest points first, then one contact per dedup group: faces win over edges/vertices; among
       // edge/vertex contacts of a group only the deepest counts (a sphere over a shared mesh edge).
-      const int nc = int(std::min<uint32_t>(c1 - c0, kMax));
+      const int nc = int(c1 - c0);
       for (int q = 0; q < nc; ++q) {
         const WallElement& we = walls_p[welem[c0 + q]];
         touch[q] = closest_point(we, x[i], cps[q]) && cps[q].dist < R[i] && cps[q].dist > 0;

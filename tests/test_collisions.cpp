@@ -149,6 +149,38 @@ TEST_CASE("STL mesh wall: a sphere on a shared triangle edge gets one contact, a
   std::filesystem::remove(path);
 }
 
+TEST_CASE("a floor of 120 narrow strips: the sphere's one face contact is found past its 32nd wall candidate", "[analytic][collision][walls]") {
+  // A fine mesh gives a sphere dozens of wall candidates (every element within R + skin). The
+  // floor here is 120 coplanar strips 0.02 R wide, one group, laid along x; the sphere lands on
+  // the middle one, about its 60th candidate. Until session 15 the force loop looked at a
+  // particle's first 32 candidates only, so this sphere fell through (no contact). Now it must
+  // bounce as off one plane: one contact at a time (the edges of the strips beside the face
+  // under it lose to that face) and the restitution of the input e.
+  const double e = 0.531, v = 0.3, R = 2.0e-4, w = 0.02 * R;
+  Mat m;
+  m.e_w = e;
+  const double mass = m.rho * 4.0 / 3.0 * M_PI * R * R * R;
+  const double tc = hertz_contact_time(mass, R, effective_modulus(m.E, m.nu, m.Ew, m.nuw), v);
+  DemSystem sys = make_system(m, RollingModel::CDT, tc / 2000);
+  const int n_strips = 120;
+  for (int k = 0; k < n_strips; ++k)  // normal e1 x e2 = +z
+    add_wall(sys, m, make_rectangle({(k - n_strips / 2) * w, -2 * R, 0.0}, {w, 0, 0}, {0, 4 * R, 0}, 1, 0));
+  add_sphere(sys, m, R, {0.5 * w, 0.0, R * 1.001}, {0, 0, -v});  // over the middle of strip 60
+  sys.step();
+  CHECK(sys.wall_offset()[1] - sys.wall_offset()[0] > 64);  // the candidates: far past 32
+  size_t max_contacts = 0;
+  bool was = false;
+  for (long s = 0; s < 200000; ++s) {
+    sys.step();
+    const size_t c = sys.contact_count();
+    max_contacts = std::max(max_contacts, c);
+    if (c > 0) was = true;
+    else if (was) break;
+  }
+  CHECK(max_contacts == 1);
+  CHECK(sys.p.vel[0].z / v == Approx(e).epsilon(0.02));
+}
+
 namespace {
 template <RollingModel RM>
 void batch_matches_scalar(uint64_t seed) {
