@@ -75,6 +75,18 @@ std::string error_of(const std::string& text) {
 }
 }  // namespace
 
+TEST_CASE("a case that is not UTF-8 is refused with its line and column, before the TOML parser", "[input]") {
+  // fuzz_case's crash of session 15: toml11 3.7 read past its buffer on a literal string of 0xff
+  // bytes. TOML must be UTF-8, so the reader checks that first.
+  const std::string crash = "'" + std::string(170, '\xff') + " ' ";
+  CHECK_THAT(error_of(crash), Catch::Contains("bad.toml:1:2: not valid UTF-8"));
+  CHECK_THAT(error_of("[run]\nname = \"a\xc3\"\n"), Catch::Contains("bad.toml:2:10: not valid UTF-8"));   // truncated sequence
+  CHECK_THAT(error_of("[run]\nname = \"\xe0\x80\xaf\"\n"), Catch::Contains("bad.toml:2:9:"));          // overlong '/'
+  CHECK_THAT(error_of("[run]\nname = \"\xed\xa0\x80\"\n"), Catch::Contains("bad.toml:2:9:"));          // a UTF-16 surrogate
+  // Valid multi-byte text passes this check (and fails later, on the missing keys, not on UTF-8).
+  CHECK_THAT(error_of("# 23 \xc2\xb0" "C, \xce\xbc_s, \xf0\x9f\x94\xa5\n[run]\n"), !Catch::Contains("UTF-8"));
+}
+
 TEST_CASE("hot bed on a cold floor: the bottom layer cools and its contacts' friction follows", "[coupling]") {
   Bed b(bed_case(1073.15, "[thermal]\ncoupling_interval_steps = 20\nconvection = false\nradiation_surroundings = false\n"));
   b.sys->run(60000);  // 0.03 s
