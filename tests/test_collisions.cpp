@@ -118,6 +118,23 @@ TEST_CASE("effective moduli follow Eq. 3.2-3.3", "[analytic]") {
 
 #include <filesystem>
 #include <fstream>
+namespace {
+// Steps until the sphere has touched and left the wall (at most 2e5 steps); the largest number of
+// contacts seen at once.
+size_t most_contacts_through_one_bounce(DemSystem& sys) {
+  size_t most = 0;
+  bool was = false;
+  for (long s = 0; s < 200000; ++s) {
+    sys.step();
+    const size_t c = sys.contact_count();
+    most = std::max(most, c);
+    if (c > 0) was = true;
+    else if (was) break;
+  }
+  return most;
+}
+}  // namespace
+
 TEST_CASE("STL mesh wall: a sphere on a shared triangle edge gets one contact, as on a plane", "[analytic][collision][walls]") {
   // A 2 x 2 mm square in z = 0 split into two triangles along its diagonal; the sphere lands on
   // the diagonal, where both triangles report an edge contact: the group dedup keeps one.
@@ -135,16 +152,7 @@ TEST_CASE("STL mesh wall: a sphere on a shared triangle edge gets one contact, a
   DemSystem sys = make_system(m, RollingModel::CDT, tc / 2000);
   for (auto& t : tris) add_wall(sys, m, t);
   add_sphere(sys, m, R, {0.0, 0.0, R * 1.001}, {0, 0, -v});  // on the diagonal x = y
-  size_t max_contacts = 0;
-  bool was = false;
-  for (long s = 0; s < 200000; ++s) {
-    sys.step();
-    const size_t c = sys.contact_count();
-    max_contacts = std::max(max_contacts, c);
-    if (c > 0) was = true;
-    else if (was) break;
-  }
-  CHECK(max_contacts == 1);
+  CHECK(most_contacts_through_one_bounce(sys) == 1);
   CHECK(sys.p.vel[0].z / v == Approx(e).epsilon(0.02));
   std::filesystem::remove(path);
 }
@@ -168,16 +176,7 @@ TEST_CASE("a floor of 120 narrow strips: the sphere's one face contact is found 
   add_sphere(sys, m, R, {0.5 * w, 0.0, R * 1.001}, {0, 0, -v});  // over the middle of strip 60
   sys.step();
   CHECK(sys.wall_offset()[1] - sys.wall_offset()[0] > 64);  // the candidates: far past 32
-  size_t max_contacts = 0;
-  bool was = false;
-  for (long s = 0; s < 200000; ++s) {
-    sys.step();
-    const size_t c = sys.contact_count();
-    max_contacts = std::max(max_contacts, c);
-    if (c > 0) was = true;
-    else if (was) break;
-  }
-  CHECK(max_contacts == 1);
+  CHECK(most_contacts_through_one_bounce(sys) == 1);
   CHECK(sys.p.vel[0].z / v == Approx(e).epsilon(0.02));
 }
 
