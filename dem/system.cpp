@@ -702,7 +702,7 @@ void DemSystem::compute_forces() {
   const double drag_mu = settings.drag_viscosity, drag_rho = settings.drag_gas_density;
   // The wall candidates' closest points live in per-thread scratch sized when the candidates were
   // built (build_wall_candidates): declared in the loop as a 32-entry array, they were cleared for
-  // every particle with a wall candidate, 1.3 kB of stores each (12% of this loop's time in the
+  // every particle with a wall candidate, 768 bytes of stores each (12% of this loop's time in the
   // quick hopper, session 15, perf annotate), and a particle's candidates past the 32nd were
   // ignored. The static schedule splits the particles as before.
   const size_t n_cand_max = max_wall_candidates_;
