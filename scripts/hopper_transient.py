@@ -45,6 +45,14 @@ import tomllib
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# The measured steady mass flow of the release: Table 3.9's "Experiment" row (beta_1, beta_0 of
+# Eq. 3.11; run_series.py holds it for the Chapter 3 report). Chapter 2 gives no mass flow; section
+# 3.5 says the 23 C model "was compared to the room temperature experimental measurement in
+# Chapter 2", so that row is taken as this release's (full width, the same 246.4 mm plane).
+# docs/cases/hopper.md.
+from run_series import EXPERIMENT_G_S, EXPERIMENT_BETA0_G  # noqa: E402
+
 SECTION_M = 0.005                                        # Appendix A.4's 5 mm sections
 MONOLAYER_DEPTH_PER_D = math.pi / (3 * math.sqrt(3))     # 0.605: hexagonal layer of spheres
 LEADING_EDGE_QUANTILE = 0.999
@@ -55,14 +63,8 @@ SNAP_TOL_S = 0.011                                       # gransol surface-veloc
 # 76.2 mm upstream (docs/cases/hopper.md). The plane ends 246.4 mm past the gate, so 180-280 mm past
 # the gate would lie partly off it.
 PIV_WINDOW_M = (0.1038, 0.2038)
-PIV_95_M_S = 0.0215                                      # section 2.4.4's 95% interval
-# The measured steady mass flow of the release: Table 3.9's "Experiment" row (beta_1 12.7 g/s,
-# beta_0 -42.1 g, Eq. 3.11). Chapter 2 gives no mass flow; section 3.5 says the 23 C model "was
-# compared to the room temperature experimental measurement in Chapter 2", so that row is taken as
-# this release's (full width, the same 246.4 mm plane). docs/cases/hopper.md.
-EXPERIMENT_BETA1_G_S = 12.7
-EXPERIMENT_BETA0_G = -42.1
 LP_ORIGIN_SHIFT_M = 0.0762
+PIV_95_M_S = 0.0215                                      # section 2.4.4's 95% interval
 
 
 def read_snapshot(path):
@@ -215,14 +217,14 @@ def mass_flow(gransol, run_dir):
 def mass_flow_finding(flows):
     """The steady outflow against Table 3.9's experiment: a number per model, not an ordering."""
     row = {"finding": "Steady mass flow out of the plane",
-           "thesis": f"Table 3.9 'Experiment': beta_1 = {EXPERIMENT_BETA1_G_S} g/s, beta_0 = {EXPERIMENT_BETA0_G} g "
+           "thesis": f"Table 3.9 'Experiment': beta_1 = {EXPERIMENT_G_S} g/s, beta_0 = {EXPERIMENT_BETA0_G} g "
                      "(taken as this release's)"}
     if not flows or not all(f.get("steady_found") for f in flows.values()):
         ends = ", ".join(f"{m.upper()} {f.get('mass_flow_g_per_s', 0):.2f} g/s over {f.get('mass_flow_window_from_s', 0):.2f}-"
                          f"{f.get('t_end_s', 0):.2f} s" for m, f in flows.items())
         row.update(measured=f"not steady yet ({ends})" if flows else "-", verdict="not reached")
         return row
-    cells = [f"{m.upper()} {f['mass_flow_g_per_s']:.2f} g/s ({100 * (f['mass_flow_g_per_s'] / EXPERIMENT_BETA1_G_S - 1):+.1f}%), "
+    cells = [f"{m.upper()} {f['mass_flow_g_per_s']:.2f} g/s ({100 * (f['mass_flow_g_per_s'] / EXPERIMENT_G_S - 1):+.1f}%), "
              f"beta_0 {f['beta0_g']:.1f} g, steady from {f['t_steady_s']:.2f} s" for m, f in flows.items()]
     row.update(measured="; ".join(cells), verdict="measured (one seed; see the spread caveat)")
     return row
@@ -380,7 +382,7 @@ def report_lines(doc):
     if all(dis.values()):
         lines += ["The hopper discharges (mass leaving x < 0, full width) " + ", ".join(
             f"{d[0]:.1f} g/s ({m.upper()}, {d[1]:.2f}-{d[2]:.2f} s)" for m, d in dis.items())
-            + f"; the measured steady outflow of the plane is {EXPERIMENT_BETA1_G_S} g/s (Table 3.9's experiment).", ""]
+            + f"; the measured steady outflow of the plane is {EXPERIMENT_G_S} g/s (Table 3.9's experiment).", ""]
     lines += ["Dense front: the end of the 5 mm sections holding at least one layer of spheres from the gate on; "
               "leading edge: 99.9% of the plane's mass lies upstream of it.", ""] + table_lines(series)
     if "findings" in doc:

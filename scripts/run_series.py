@@ -7,6 +7,7 @@ import numpy as np
 TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.88, -22.1), 800: (3.94, -30.4)}  # T C: (beta_1 g/s, beta_0 g)
 TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}  # T C: (t_s s, inlet-outlet difference %)
 EXPERIMENT_G_S = 12.7  # Table 3.9: the experiment's mass flow at 23 C, full width, g/s
+EXPERIMENT_BETA0_G = -42.1  # Table 3.9: the experiment's trendline intercept, full width, g
 DEFAULT_PERIOD_S = 0.03  # the insertion period of regions 1-3 in cases/incline_hightemp (docs/cases/incline_hightemp.md)
 
 
