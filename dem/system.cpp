@@ -546,11 +546,6 @@ void DemSystem::build_walls() {
     wall_elem_.insert(wall_elem_.end(), per[i].begin(), per[i].end());
     max_wall_candidates_ = std::max(max_wall_candidates_, per[i].size());
   }
-  const size_t scratch = max_wall_candidates_ * size_t(std::max(1, omp_get_max_threads()));
-  if (wall_cp_scratch_.size() < scratch) {
-    wall_cp_scratch_.resize(scratch);
-    wall_touch_scratch_.resize(scratch);
-  }
   const size_t nc = wall_elem_.size();
   wall_shear_.assign(nc, Vec3{});
   wall_roll_.assign(nc, Vec3{});
@@ -700,13 +695,14 @@ void DemSystem::compute_forces() {
   const double* im = p.inv_mass.data();
   const double* iI = p.inv_inertia.data();
   const double drag_mu = settings.drag_viscosity, drag_rho = settings.drag_gas_density;
-  // The wall candidates' closest points live in per-thread scratch sized when the candidates were
-  // built (build_wall_candidates): declared in the loop as a 32-entry array, they were cleared for
-  // every particle with a wall candidate, 768 bytes of stores each (12% of this loop's time in the
-  // quick hopper, session 15, perf annotate), and a particle's candidates past the 32nd were
-  // ignored. The static schedule splits the particles as before.
+  // The wall candidates' closest points live in per-thread scratch, max_wall_candidates_ (counted
+  // by build_walls) per thread, grown here only when the candidates or the team grew: declared in
+  // the loop as a 32-entry array, they were cleared for every particle with a wall candidate, 768
+  // bytes of stores each (12% of this loop's time in the quick hopper, session 15, perf annotate),
+  // and a particle's candidates past the 32nd were ignored. The static schedule splits the
+  // particles as before.
   const size_t n_cand_max = max_wall_candidates_;
-  if (wall_cp_scratch_.size() < n_cand_max * size_t(omp_get_max_threads())) {  // the team grew since the build
+  if (wall_cp_scratch_.size() < n_cand_max * size_t(omp_get_max_threads())) {
     wall_cp_scratch_.resize(n_cand_max * size_t(omp_get_max_threads()));
     wall_touch_scratch_.resize(wall_cp_scratch_.size());
   }

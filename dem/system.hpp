@@ -233,8 +233,9 @@ private:
   // Wall contact list (sorted by particle), history and results
   std::vector<uint32_t> wall_off_, wall_elem_;
   // Per-thread scratch for one particle's wall candidates in compute_forces (closest points and
-  // touch flags), max_wall_candidates_ per thread, sized when the candidates are built: no cap on
-  // a particle's candidates (a fine mesh can give dozens) and no allocation in the force loop.
+  // touch flags), max_wall_candidates_ (the most any particle has, counted by build_walls) per
+  // thread, grown before the particle loop when short: no cap on a particle's candidates (a fine
+  // mesh can give dozens) and no allocation inside the loop.
   std::vector<ClosestPoint> wall_cp_scratch_;
   std::vector<unsigned char> wall_touch_scratch_;
   size_t max_wall_candidates_ = 0;

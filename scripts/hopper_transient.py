@@ -403,9 +403,9 @@ def report_lines(doc):
 SECTION_TITLE = "## Figure 2.12 (hopper, CDT against EPSD2)"
 
 
-def report_section(doc, runs_label):
+def report_section(doc):
     """The thesis report's hopper section (scripts/report_thesis.py, scripts/update_hopper_section.py)."""
-    lines = [SECTION_TITLE, "", f"Run directories under `{runs_label}`. Cases `cases/hopper/quick_{{cdt,epsd2}}.toml` "
+    lines = [SECTION_TITLE, "", f"Run directories under `{doc['runs']}`. Cases `cases/hopper/quick_{{cdt,epsd2}}.toml` "
              "(docs/cases/hopper.md: the hopper's shape is assumed, Figure 2.5 not being in the text)."]
     lines += report_lines(doc) + ["", "![The transient](hopper_transient.png)", ""]
     if any(doc.get("figure2_12", {}).values()):

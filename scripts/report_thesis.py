@@ -295,7 +295,7 @@ if args.hopper:
     import hopper_transient
     _, hop = hopper_transient.hopper_report(args.hopper, OUT, every=0.25, gransol=args.gransol, write_text=False)
     json.dump(hop, open(os.path.join(OUT, "hopper_quick.json"), "w"), indent=1)
-    lines += hopper_transient.report_section(hop, args.hopper)
+    lines += hopper_transient.report_section(hop)
 else:
     lines += ["## Figure 2.12 (hopper, CDT against EPSD2)", ""]
     lines += [("Built (`cases/hopper`, docs/cases/hopper.md), not run. The hopper's shape is in Figure 2.5, which the "

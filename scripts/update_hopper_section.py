@@ -34,7 +34,7 @@ if len(starts) != 1:
     sys.exit(f"update_hopper_section.py: {args.report}: expected one line '{hopper_transient.SECTION_TITLE}', found {len(starts)}")
 a = starts[0]
 b = next((i for i in range(a + 1, len(text)) if text[i].startswith("## ")), len(text))
-section = hopper_transient.report_section(doc, doc.get("runs", "?"))
+section = hopper_transient.report_section(doc)
 while section and section[-1] == "":
     section.pop()
 new = text[:a] + section + ([""] + text[b:] if b < len(text) else [])

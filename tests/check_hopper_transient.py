@@ -191,7 +191,7 @@ ser_d = {"mass_flow_scale": 25.4, "rows": [{"t_s": 0.0, "mass_hopper_kg": 5e-5},
 dr = ht.discharge_rate(ser_d)
 check("discharge over the last 0.5 s: 1e-5 kg x 25.4 / 0.5 s = 0.508 g/s", abs(dr[0] - 0.508) < 1e-9 and dr[1:] == (0.5, 1.0))
 check("the report's lines are the same read back from its JSON (update_hopper_section.py --check)",
-      ht.report_lines(json.loads(json.dumps(doc))) == lines and ht.report_section(doc, "R")[0] == ht.SECTION_TITLE)
+      ht.report_lines(json.loads(json.dumps(doc))) == lines and ht.report_section(doc)[0] == ht.SECTION_TITLE)
 
 if failures:
     print(f"{len(failures)} hopper-transient check(s) failed")

@@ -160,10 +160,10 @@ TEST_CASE("STL mesh wall: a sphere on a shared triangle edge gets one contact, a
 TEST_CASE("a floor of 120 narrow strips: the sphere's one face contact is found past its 32nd wall candidate", "[analytic][collision][walls]") {
   // A fine mesh gives a sphere dozens of wall candidates (every element within R + skin). The
   // floor here is 120 coplanar strips 0.02 R wide, one group, laid along x; the sphere lands on
-  // the middle one, about its 60th candidate. Until session 15 the force loop looked at a
-  // particle's first 32 candidates only, so this sphere fell through (no contact). Now it must
-  // bounce as off one plane: one contact at a time (the edges of the strips beside the face
-  // under it lose to that face) and the restitution of the input e.
+  // the middle one, about its 56th candidate (strips 4-116 lie within R + skin). Until session 15
+  // the force loop looked at a particle's first 32 candidates only, so this sphere fell through
+  // (no contact). Now it must bounce as off one plane: one contact at a time (the edges of the
+  // strips beside the face under it lose to that face) and the restitution of the input e.
   const double e = 0.531, v = 0.3, R = 2.0e-4, w = 0.02 * R;
   Mat m;
   m.e_w = e;
