@@ -191,27 +191,29 @@ def ordering(values, thesis_sign):
     return "no consistent ordering"
 
 
+def gransol_json(gransol, *args):
+    """The JSON a gransol subcommand prints (surface-velocity, mass-flow); its stderr if it fails."""
+    import subprocess
+    r = subprocess.run([gransol, *args], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"gransol {' '.join(args[:2])}: {r.stderr.strip()}")
+    return json.loads(r.stdout)
+
+
 def surface_profiles(gransol, run_dir, t_last, times=FIG_2_12_TIMES, window=PIV_WINDOW_M):
     """{t: profile} from `gransol surface-velocity` over the PIV window, for the times the run
     reached (a snapshot within SNAP_TOL_S)."""
-    import subprocess
     reached = [t for t in times if t <= t_last + SNAP_TOL_S]
     if not reached:
         return {}
-    r = subprocess.run([gransol, "surface-velocity", run_dir, "--from", str(window[0]), "--to", str(window[1]),
-                        "--times", *map(str, reached)], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"{run_dir}: {r.stderr.strip()}")
-    return {t: next(p for p in json.loads(r.stdout)["profiles"] if abs(p["t_s"] - t) < 1e-9) for t in reached}
+    js = gransol_json(gransol, "surface-velocity", run_dir, "--from", str(window[0]), "--to", str(window[1]),
+                      "--times", *map(str, reached))
+    return {t: next(p for p in js["profiles"] if abs(p["t_s"] - t) < 1e-9) for t in reached}
 
 
 def mass_flow(gransol, run_dir):
     """`gransol mass-flow RUN`: the Eq. 3.11 trendline after the steady-state onset, full width."""
-    import subprocess
-    r = subprocess.run([gransol, "mass-flow", run_dir], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"{run_dir}: {r.stderr.strip()}")
-    return json.loads(r.stdout)
+    return gransol_json(gransol, "mass-flow", run_dir)
 
 
 def mass_flow_finding(flows):
