@@ -1,6 +1,7 @@
 #include "case.hpp"
 #include "dem/contact_law.hpp"
 #include "materials/air.hpp"
+#include "materials/toml_text.hpp"
 #include <cstdlib>
 #include <fstream>
 #include <algorithm>
@@ -61,6 +62,7 @@ static void apply_override(toml::value& root, const std::string& ov) {
   std::string key = ov.substr(0, eq), val = ov.substr(eq + 1);
   std::istringstream ss("x = " + val);
   toml::value parsed;
+  try { materials::require_utf8(ov, "--set"); } catch (const materials::TomlTextError& e) { throw CaseError(e.what()); }
   try { parsed = toml::parse(ss, "--set"); } catch (const std::exception& e) {
     throw CaseError("--set '" + ov + "': value is not a TOML literal: " + e.what());
   }
@@ -69,43 +71,9 @@ static void apply_override(toml::value& root, const std::string& ov) {
   (*cur)[parts.back()] = parsed.at("x");
 }
 
-// TOML documents must be valid UTF-8 (TOML v1.0.0, "Spec"). Checked here, before toml11: its
-// literal-string parser (Debian 12's 3.7) reads past the end of the buffer on some invalid
-// sequences (found by fuzz_case, session 15: a quote, 170 bytes 0xff, a quote). Returns the
-// offset of the first byte of the first invalid sequence, or npos.
-static size_t first_invalid_utf8(const std::string& t) {
-  const auto* u = reinterpret_cast<const unsigned char*>(t.data());
-  const size_t n = t.size();
-  for (size_t i = 0; i < n;) {
-    const unsigned c = u[i];
-    size_t len;
-    unsigned cp;
-    if (c < 0x80) { ++i; continue; }
-    if (c >= 0xC2 && c <= 0xDF) { len = 2; cp = c & 0x1F; }
-    else if (c >= 0xE0 && c <= 0xEF) { len = 3; cp = c & 0x0F; }
-    else if (c >= 0xF0 && c <= 0xF4) { len = 4; cp = c & 0x07; }
-    else return i;  // a continuation byte, an overlong lead (C0, C1) or F5-FF
-    if (i + len > n) return i;
-    for (size_t k = 1; k < len; ++k) {
-      if ((u[i + k] & 0xC0) != 0x80) return i;
-      cp = (cp << 6) | (u[i + k] & 0x3F);
-    }
-    // overlong forms, UTF-16 surrogates, beyond U+10FFFF
-    if ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) || (cp >= 0xD800 && cp <= 0xDFFF))
-      return i;
-    i += len;
-  }
-  return std::string::npos;
-}
-
 toml::value parse_case_toml(const std::string& text, const std::string& name) {
-  if (const size_t bad = first_invalid_utf8(text); bad != std::string::npos) {
-    const size_t line = 1 + size_t(std::count(text.begin(), text.begin() + std::ptrdiff_t(bad), '\n'));
-    const size_t bol = text.rfind('\n', bad == 0 ? 0 : bad - 1);
-    const size_t col = 1 + bad - (bol == std::string::npos || bad == 0 ? 0 : bol + 1);
-    throw CaseError(name + ":" + std::to_string(line) + ":" + std::to_string(col) +
-                    ": not valid UTF-8 (a TOML file must be UTF-8 text)");
-  }
+  // UTF-8 first: toml11 3.7 overreads its buffer on some invalid sequences (materials/toml_text.hpp).
+  try { materials::require_utf8(text, name); } catch (const materials::TomlTextError& e) { throw CaseError(e.what()); }
   try {
     std::istringstream ss(text);
     return toml::parse(ss, name);
@@ -132,7 +100,7 @@ static SizeDistribution read_distribution(Section& s, const std::string& data_di
   SizeDistribution d;
   if (s.has("distribution")) {
     const std::string name = s.str("distribution", "");
-    toml::value sd = toml::parse(data_dir + "/size_distributions.toml");
+    toml::value sd = materials::parse_toml_file(data_dir + "/size_distributions.toml");
     if (sd.contains("discrete") && sd.at("discrete").contains(name)) {
       const auto& t = sd.at("discrete").at(name);
       d.kind = SizeDistribution::Kind::Discrete;

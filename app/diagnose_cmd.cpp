@@ -7,6 +7,7 @@
 // running again without --shard once every shard has finished.
 #include "case.hpp"
 #include "checked_toml.hpp"
+#include "materials/toml_text.hpp"
 #include "effects.hpp"
 #include "analysis/gap.hpp"
 #include "analysis/observables.hpp"
@@ -70,7 +71,7 @@ Spec read_spec(const std::string& path) {
   s.dir = fs::path(path).parent_path().string();
   if (s.dir.empty()) s.dir = ".";
   toml::value root;
-  try { root = toml::parse(path); } catch (const std::exception& e) {
+  try { root = materials::parse_toml_file(path); } catch (const std::exception& e) {
     throw CaseError(path + ": diagnosis spec does not parse as TOML: " + e.what());
   }
   Section top(root, "", path);

@@ -1,6 +1,7 @@
 #include "effects.hpp"
 #include "case.hpp"
 #include "checked_toml.hpp"
+#include "materials/toml_text.hpp"
 #include "materials/library.hpp"
 #include <cmath>
 #include <fstream>
@@ -38,7 +39,7 @@ std::vector<Effect> builtin_effects() {
 
 Effect read_effect_file(const std::string& path) {
   toml::value root;
-  try { root = toml::parse(path); } catch (const std::exception& e) {
+  try { root = materials::parse_toml_file(path); } catch (const std::exception& e) {
     throw CaseError(path + ": effect file does not parse as TOML: " + e.what());
   }
   Section top(root, "", path);
@@ -155,7 +156,7 @@ Overlay make_overlay(const Effect& e, const std::string& case_text, const std::s
       for (auto& in : root.at("insert").as_array()) d_single = std::min(d_single, num_at(in, "diameter_m", INFINITY));
       double d_min = INFINITY;
       try {
-        const auto sd = toml::parse(materials::MaterialLibrary::default_dir() + "/size_distributions.toml");
+        const auto sd = materials::parse_toml_file(materials::MaterialLibrary::default_dir() + "/size_distributions.toml");
         if (sd.contains("discrete") && sd.at("discrete").contains(st.distribution))
           for (double d : toml::find<std::vector<double>>(sd.at("discrete").at(st.distribution), "d_m")) d_min = std::min(d_min, d);
       } catch (const std::exception&) {

@@ -1,4 +1,5 @@
 #include "library.hpp"
+#include "toml_text.hpp"
 #include <toml.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -131,7 +132,7 @@ static std::string loc(const toml::value& v, const std::string& file) {
 MaterialLibrary MaterialLibrary::load(const std::string& dir) {
   const std::string file = dir + "/library.toml";
   toml::value root;
-  try { root = toml::parse(file); } catch (const std::exception& e) { throw TableError(std::string(e.what())); }
+  try { root = parse_toml_file(file); } catch (const std::exception& e) { throw TableError(std::string(e.what())); }
   MaterialLibrary lib;
   const std::set<std::string> mat_keys = {"description", "table", "E_Pa", "nu", "density_kg_m3", "thermal_expansion_1_K",
                                           "cp_power_law", "cp_J_kgK", "conductivity_W_mK", "emissivity"};

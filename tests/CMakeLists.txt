@@ -59,6 +59,11 @@ add_test(NAME diagnose_refuses_bad_observations
                  --out ${CMAKE_CURRENT_BINARY_DIR}/diag_bad --observations ${CMAKE_SOURCE_DIR}/cases/diagnosis/examples/figure2_12_piv_template.csv)
 set_tests_properties(diagnose_refuses_bad_observations PROPERTIES WILL_FAIL FALSE
   PASS_REGULAR_EXPRESSION "figure2_12_piv_template.csv:8: column 'value' is empty")
+# gransol diagnose refuses a spec that is not UTF-8 (a Latin-1 byte on line 2), naming file, line and column.
+add_test(NAME diagnose_refuses_non_utf8_spec
+         COMMAND sh -c "printf '[diagnose]\\ncase = \"caf\\351.toml\"\\n' > '${CMAKE_CURRENT_BINARY_DIR}/latin1_spec.toml' && '$<TARGET_FILE:gransol>' diagnose '${CMAKE_CURRENT_BINARY_DIR}/latin1_spec.toml' --out '${CMAKE_CURRENT_BINARY_DIR}/diag_latin1'")
+set_tests_properties(diagnose_refuses_non_utf8_spec PROPERTIES
+  PASS_REGULAR_EXPRESSION "latin1_spec.toml:2:12: not valid UTF-8")
 # --shard on the finished small selfcheck: this shard finds its runs done and says how to merge.
 add_test(NAME diagnose_shard_merge
          COMMAND $<TARGET_FILE:gransol> diagnose selfcheck ${CMAKE_SOURCE_DIR}/cases/diagnosis/selfcheck_small.toml

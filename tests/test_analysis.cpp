@@ -321,6 +321,9 @@ TEST_CASE("effects: a user overlay file is read and checked", "[analysis][effect
   CHECK_THROWS_WITH(app::read_effect_file(p), Catch::Contains("is not key=value"));
   { std::ofstream f(p); f << "[effect]\nname = \"x\"\nsett = [\"a.b=1\"]\n"; }
   CHECK_THROWS_WITH(app::read_effect_file(p), Catch::Contains("sett"));
+  // Not UTF-8 (TOML requires it; toml11 3.7 overreads on some such bytes): refused with line and column.
+  { std::ofstream f(p); f << "[effect]\nname = \"\xff\"\n"; }
+  CHECK_THROWS_WITH(app::read_effect_file(p), Catch::Contains(p + ":2:9: not valid UTF-8"));
   std::filesystem::remove(p);
 }
 

@@ -2,6 +2,7 @@
 // thermal expansion, and bad tables refused with file, row and column.
 #include "materials/correlations.hpp"
 #include "materials/library.hpp"
+#include "materials/toml_text.hpp"
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -176,6 +177,38 @@ TEST_CASE("bad tables are refused naming file, row and column", "[materials][bad
   MaterialLibrary L = lib();
   CHECK_THROWS_WITH(L.material("bauxite"), Contains("unknown material 'bauxite'"));
   CHECK_THROWS_WITH(L.pair("resin", "alumina_board"), Contains("not defined"));
+}
+
+TEST_CASE("every TOML file is checked for UTF-8 before toml11 reads it", "[materials][bad-input]") {
+  // toml11 3.7 reads past its buffer on some invalid sequences (fuzz_case, session 15), so the check
+  // must find the first bad byte exactly. Offsets of the first invalid sequence:
+  CHECK(first_invalid_utf8("plain ASCII\n") == std::string::npos);
+  CHECK(first_invalid_utf8("23 \xc2\xb0" "C \xce\xbc_s \xe2\x82\xac \xf0\x9f\x94\xa5 \xf4\x8f\xbf\xbf") == std::string::npos);  // 2-, 3-, 4-byte, U+10FFFF
+  CHECK(first_invalid_utf8("ab\x80") == 2);              // a stray continuation byte
+  CHECK(first_invalid_utf8("a\xc3") == 1);               // truncated at the end
+  CHECK(first_invalid_utf8("a\xc3(") == 1);              // lead byte followed by a non-continuation
+  CHECK(first_invalid_utf8("\xc0\xaf") == 0);            // overlong '/' (2-byte)
+  CHECK(first_invalid_utf8("x\xe0\x80\xaf") == 1);       // overlong '/' (3-byte)
+  CHECK(first_invalid_utf8("xy\xf0\x80\x80\xaf") == 2);  // overlong '/' (4-byte)
+  CHECK(first_invalid_utf8("\xed\xa0\x80") == 0);        // a UTF-16 surrogate, U+D800
+  CHECK(first_invalid_utf8("\xf4\x90\x80\x80") == 0);    // U+110000, past the last code point
+  CHECK(first_invalid_utf8("ok\xff") == 2);
+  // A file: refused naming file, line and column; a missing file names the file.
+  const fs::path f = fs::temp_directory_path() / ("gransol_utf8_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(f) << "# fine\n[a]\nb = '\xff\xff'\n";
+  CHECK_THROWS_WITH(parse_toml_file(f.string()), Catch::Contains(f.string() + ":3:6: not valid UTF-8"));
+  std::ofstream(f) << "# 23 \xc2\xb0" "C\n[a]\nb = 1.5\n";
+  CHECK(toml::find<double>(parse_toml_file(f.string()), "a", "b") == 1.5);
+  fs::remove(f);
+  CHECK_THROWS_WITH(parse_toml_file(f.string()), Catch::Contains(f.string() + ": cannot open"));
+  // The material library's index goes through the same check (TableError, with file:line:col).
+  TmpLib t("T_C,E_Pa,nu\n23,1e9,0.2\n", "description = \"caf\xe9\"\n");  // Latin-1 e-acute, not UTF-8
+  try {
+    MaterialLibrary::load(t.dir.string());
+    FAIL("a library.toml that is not UTF-8 was accepted");
+  } catch (const TableError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("library.toml:4:19: not valid UTF-8"));
+  }
 }
 
 #include <toml.hpp>
