@@ -85,6 +85,9 @@ TEST_CASE("a case that is not UTF-8 is refused with its line and column, before 
   CHECK_THAT(error_of("[run]\nname = \"\xed\xa0\x80\"\n"), Catch::Contains("bad.toml:2:9:"));          // a UTF-16 surrogate
   // Valid multi-byte text passes this check (and fails later, on the missing keys, not on UTF-8).
   CHECK_THAT(error_of("# 23 \xc2\xb0" "C, \xce\xbc_s, \xf0\x9f\x94\xa5\n[run]\n"), !Catch::Contains("UTF-8"));
+  // A --set override goes through toml11 too: the same check, naming --set and the column.
+  CHECK_THROWS_WITH(load_case_text(bed_case(296.15, ""), "bed.toml", {"run.name='\xff'"}),
+                    Catch::Contains("--set:1:11: not valid UTF-8"));
 }
 
 TEST_CASE("hot bed on a cold floor: the bottom layer cools and its contacts' friction follows", "[coupling]") {
