@@ -332,6 +332,24 @@ def discharge_rate(series, span=0.5):
     return rate, a["t_s"], b["t_s"]
 
 
+def plane_budget(series, span=0.5):
+    """The plane's mass budget over the last `span` s of tabulated rows (the rows discharge_rate
+    uses), full width: the hopper's discharge in, the outflow past the plane's end, their
+    difference (what the plane still gains), g/s; the plane's mass at the end, g; and the dense
+    front's advance, m/s. Steady flow has outflow = discharge and a front at rest. None with fewer
+    than two rows past t = 0."""
+    d = discharge_rate(series, span)
+    if d is None:
+        return None
+    rows = [r for r in series["rows"] if r["t_s"] > 0]
+    b = rows[-1]
+    a = next(r for r in rows if r["t_s"] == d[1])
+    sc, dt = 1e3 * series["mass_flow_scale"], b["t_s"] - a["t_s"]
+    out = sc * (b["mass_out_kg"] - a["mass_out_kg"]) / dt
+    return {"t0_s": a["t_s"], "t1_s": b["t_s"], "discharge_g_s": d[0], "outflow_g_s": out, "gain_g_s": d[0] - out,
+            "plane_g": sc * b["mass_plane_kg"], "front_speed_m_s": (b["dense_front_m"] - a["dense_front_m"]) / dt}
+
+
 def lead_summary(series):
     """How often, over the snapshots both runs tabulate, EPSD2's dense front and leading edge are
     downstream of CDT's, and the range of the differences, m."""
@@ -385,6 +403,12 @@ def report_lines(doc):
         lines += ["The hopper discharges (mass leaving x < 0, full width) " + ", ".join(
             f"{d[0]:.1f} g/s ({m.upper()}, {d[1]:.2f}-{d[2]:.2f} s)" for m, d in dis.items())
             + f"; the measured steady outflow of the plane is {EXPERIMENT_G_S} g/s (Table 3.9's experiment).", ""]
+        bud = {m: plane_budget(s) for m, s in series.items()}
+        j = lambda key, scale=1.0, nd=1: " and ".join(f"{scale * b[key]:.{nd}f}" for b in bud.values())
+        lines += [f"The plane's budget over the same span ({' and '.join(m.upper() for m in bud)}, full width): "
+                  f"{j('outflow_g_s')} g/s leave it, so it still gains {j('gain_g_s')} g/s; it holds {j('plane_g')} g, "
+                  f"and the dense front advances {j('front_speed_m_s', 1e3, 0)} mm/s. Steady flow needs the outflow "
+                  "to equal the discharge and the front to stop.", ""]
     lines += ["Dense front: the end of the 5 mm sections holding at least one layer of spheres from the gate on; "
               "leading edge: 99.9% of the plane's mass lies upstream of it.", ""] + table_lines(series)
     if "findings" in doc:

@@ -190,6 +190,21 @@ ser_d = {"mass_flow_scale": 25.4, "rows": [{"t_s": 0.0, "mass_hopper_kg": 5e-5},
                                            {"t_s": 0.9, "mass_hopper_kg": 4.5e-5}, {"t_s": 1.0, "mass_hopper_kg": 4e-5}]}
 dr = ht.discharge_rate(ser_d)
 check("discharge over the last 0.5 s: 1e-5 kg x 25.4 / 0.5 s = 0.508 g/s", abs(dr[0] - 0.508) < 1e-9 and dr[1:] == (0.5, 1.0))
+# The plane's budget over the same rows: in 0.508 g/s, out 2e-6 kg x 25.4 / 0.5 s = 0.1016 g/s, the
+# plane at 3e-5 kg x 25.4 = 0.762 g, the dense front from 40 to 60 mm in 0.5 s = 40 mm/s.
+for r, (mo, mp, fr) in zip(ser_d["rows"], [(0, 0, 0), (1e-6, 2e-5, 0.04), (2e-6, 2.5e-5, 0.05), (3e-6, 3e-5, 0.06)]):
+    r.update(mass_out_kg=mo, mass_plane_kg=mp, dense_front_m=fr, leading_edge_m=fr, speed_plane_m_s=None)
+ser_d["t_last_s"] = 1.0
+pb = ht.plane_budget(ser_d)
+check("plane budget: in 0.508, out 0.1016, gain 0.4064 g/s, holds 0.762 g, front 40 mm/s",
+      abs(pb["discharge_g_s"] - 0.508) < 1e-9 and abs(pb["outflow_g_s"] - 0.1016) < 1e-9
+      and abs(pb["gain_g_s"] - 0.4064) < 1e-9 and abs(pb["plane_g"] - 0.762) < 1e-9
+      and abs(pb["front_speed_m_s"] - 0.04) < 1e-12 and (pb["t0_s"], pb["t1_s"]) == (0.5, 1.0))
+lb = ht.report_lines({"series": {"cdt": ser_d, "epsd2": ser_d}, "lead": None, "runs": "R"})
+check("the report states the budget for both models",
+      any("0.1 and 0.1 g/s leave it, so it still gains 0.4 and 0.4 g/s; it holds 0.8 and 0.8 g" in l
+          and "advances 40 and 40 mm/s" in l for l in lb))
+check("no budget with one row past t = 0", ht.plane_budget(js["cdt"]) is None)
 check("the report's lines are the same read back from its JSON (update_hopper_section.py --check)",
       ht.report_lines(json.loads(json.dumps(doc))) == lines and ht.report_section(doc)[0] == ht.SECTION_TITLE)
 
