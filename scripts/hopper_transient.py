@@ -320,14 +320,23 @@ def findings_lines(findings):
     return lines
 
 
-def discharge_rate(series, span=0.5):
-    """Mass leaving the hopper (x < 0), full width, g/s, over the last `span` s of tabulated rows
-    (or the whole run if shorter), with that window; None with fewer than two rows past t = 0."""
+def span_rows(series, span=0.5):
+    """The first and last tabulated rows of the last `span` s past t = 0 (the row nearest
+    t_last - span, and the last); None with fewer than two rows past t = 0."""
     rows = [r for r in series["rows"] if r["t_s"] > 0]
     if len(rows) < 2:
         return None
     b = rows[-1]
-    a = min(rows[:-1], key=lambda r: abs(r["t_s"] - (b["t_s"] - span)))
+    return min(rows[:-1], key=lambda r: abs(r["t_s"] - (b["t_s"] - span))), b
+
+
+def discharge_rate(series, span=0.5):
+    """Mass leaving the hopper (x < 0), full width, g/s, over the last `span` s of tabulated rows
+    (or the whole run if shorter), with that window; None with fewer than two rows past t = 0."""
+    ab = span_rows(series, span)
+    if ab is None:
+        return None
+    a, b = ab
     rate = 1e3 * series["mass_flow_scale"] * (a["mass_hopper_kg"] - b["mass_hopper_kg"]) / (b["t_s"] - a["t_s"])
     return rate, a["t_s"], b["t_s"]
 
@@ -338,15 +347,14 @@ def plane_budget(series, span=0.5):
     difference (what the plane still gains), g/s; the plane's mass at the end, g; and the dense
     front's advance, m/s. Steady flow has outflow = discharge and a front at rest. None with fewer
     than two rows past t = 0."""
-    d = discharge_rate(series, span)
-    if d is None:
+    ab = span_rows(series, span)
+    if ab is None:
         return None
-    rows = [r for r in series["rows"] if r["t_s"] > 0]
-    b = rows[-1]
-    a = next(r for r in rows if r["t_s"] == d[1])
+    a, b = ab
     sc, dt = 1e3 * series["mass_flow_scale"], b["t_s"] - a["t_s"]
+    d = discharge_rate(series, span)[0]  # over the same two rows
     out = sc * (b["mass_out_kg"] - a["mass_out_kg"]) / dt
-    return {"t0_s": a["t_s"], "t1_s": b["t_s"], "discharge_g_s": d[0], "outflow_g_s": out, "gain_g_s": d[0] - out,
+    return {"t0_s": a["t_s"], "t1_s": b["t_s"], "discharge_g_s": d, "outflow_g_s": out, "gain_g_s": d - out,
             "plane_g": sc * b["mass_plane_kg"], "front_speed_m_s": (b["dense_front_m"] - a["dense_front_m"]) / dt}
 
 
