@@ -22,7 +22,8 @@ static double median(std::vector<double> v) {
   return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads, int repeat) {
+int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads, int repeat,
+              bool even_split) {
   if (timed_steps < 1 || max_threads < 1 || repeat < 1) {
     std::fprintf(stderr, "gransol: error: bench: --steps, --max-threads and --repeat must be 1 or more\n");
     return 2;
@@ -39,6 +40,9 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
     if (settle.run() != 0) return 1;
   }
   std::vector<std::vector<double>> rate(max_threads);  // [threads - 1][round], particle-steps/s
+  // [threads - 1][round]: the contact (pair) loop's and the particle loop's load imbalance (-),
+  // slowest thread's time over the mean thread's, minus 1 (dem/balanced_split.hpp)
+  std::vector<std::vector<double>> pair_imb(max_threads), part_imb(max_threads);
   size_t n = 0, pairs = 0;
   long rebuilds = 0;
   double contacts = 0;
@@ -51,6 +55,7 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
       sim.read_checkpoint(ckpt);
       auto& sys = sim.system();
       sys.timers = {};
+      if (even_split) sys.pin_thread_shares(std::vector<double>(size_t(t), 1.0 / t));
       const long r0 = sys.rebuilds;
       auto t0 = std::chrono::steady_clock::now();
       sys.run(timed_steps);
@@ -60,8 +65,13 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
       rebuilds = sys.rebuilds - r0;
       contacts = double(sys.contact_count());
       rate[t - 1].push_back(double(n) * timed_steps / s);
-      std::fprintf(stderr, "bench: round %d, %d thread(s): %.3f s, neighbour %.3f s, force %.3f s, integrate %.3f s\n", r + 1, t, s,
-                   sys.timers.neighbor, sys.timers.force, sys.timers.integrate);
+      pair_imb[t - 1].push_back(sys.pair_split().imbalance());
+      part_imb[t - 1].push_back(sys.particle_split().imbalance());
+      std::fprintf(stderr,
+                   "bench: round %d, %d thread(s): %.3f s, neighbour %.3f s, force %.3f s, integrate %.3f s; imbalance: pair loop %.1f%%, "
+                   "particle loop %.1f%%; thread 0's share: %.3f of the blocks, %.3f of the particles\n",
+                   r + 1, t, s, sys.timers.neighbor, sys.timers.force, sys.timers.integrate, 100 * pair_imb[t - 1].back(),
+                   100 * part_imb[t - 1].back(), sys.pair_split().share(0), sys.particle_split().share(0));
     }
   // Per round, the speedup of t threads over 1 thread of the same round.
   std::vector<std::vector<double>> speedup(max_threads);
@@ -70,21 +80,24 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
   auto best = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   if (json) {
     std::printf("{\"particles\": %zu, \"steps\": %ld, \"rounds\": %d, \"half_list_pairs_per_particle\": %.3f, "
-                "\"contacts_per_particle\": %.3f, \"rebuilds\": %ld, \"results\": [",
-                n, timed_steps, repeat, double(pairs) / n, contacts / n, rebuilds);
+                "\"contacts_per_particle\": %.3f, \"rebuilds\": %ld, \"thread_shares\": \"%s\", \"results\": [",
+                n, timed_steps, repeat, double(pairs) / n, contacts / n, rebuilds, even_split ? "even" : "balanced");
     for (int t = 1; t <= max_threads; ++t) {
       std::printf("%s{\"threads\": %d, \"particle_steps_per_s\": %.6g, \"best_particle_steps_per_s\": %.6g, \"rounds_particle_steps_per_s\": [",
                   t > 1 ? ", " : "", t, median(rate[t - 1]), best(rate[t - 1]));
       for (int r = 0; r < repeat; ++r) std::printf("%s%.6g", r ? ", " : "", rate[t - 1][r]);
-      std::printf("], \"speedup_over_1_median\": %.4g}", median(speedup[t - 1]));
+      std::printf("], \"speedup_over_1_median\": %.4g, \"pair_loop_imbalance_median\": %.4g, \"particle_loop_imbalance_median\": %.4g}",
+                  median(speedup[t - 1]), median(pair_imb[t - 1]), median(part_imb[t - 1]));
     }
     std::printf("], \"particle_steps_per_s\": {");
     for (int t = 1; t <= max_threads; ++t) std::printf("%s\"%d\": %.6g", t > 1 ? ", " : "", t, median(rate[t - 1]));
     std::printf("}, \"speedup_2_over_1\": %.4g}\n", max_threads > 1 ? median(speedup[1]) : 1.0);
   } else {
     for (int t = 1; t <= max_threads; ++t)
-      std::printf("%d thread(s): %.4g particle-steps/s (%.1f ns per particle-step; median of %d round(s), best %.4g), speedup %.3gx\n", t,
-                  median(rate[t - 1]), 1e9 / median(rate[t - 1]), repeat, best(rate[t - 1]), median(speedup[t - 1]));
+      std::printf("%d thread(s): %.4g particle-steps/s (%.1f ns per particle-step; median of %d round(s), best %.4g), speedup %.3gx; "
+                  "imbalance: pair loop %.1f%%, particle loop %.1f%%\n",
+                  t, median(rate[t - 1]), 1e9 / median(rate[t - 1]), repeat, best(rate[t - 1]), median(speedup[t - 1]),
+                  100 * median(pair_imb[t - 1]), 100 * median(part_imb[t - 1]));
   }
   return 0;
 }

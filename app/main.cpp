@@ -27,7 +27,8 @@ using namespace gransol;
 using namespace gransol::app;
 namespace fs = std::filesystem;
 
-int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads, int repeat);
+int cmd_bench(bool json, const std::string& case_path, long timed_steps, const std::string& cache_dir, int max_threads, int repeat,
+              bool even_split);
 int cmd_materials_eval(const std::string& pair, const std::vector<double>& T, bool json, const std::string& interp);
 int cmd_materials_list();
 int attach_thermal(Simulation& sim);
@@ -203,6 +204,10 @@ int main(int argc, char** argv) {
   bench->add_option("--steps", bsteps, "timed steps");
   bench->add_option("--cache", bcache, "directory for the settled-bed checkpoint");
   bench->add_option("--max-threads", bthreads, "largest thread count to time");
+  bool beven = false;
+  bench->add_flag("--even-split", beven,
+                  "pin the threads' shares of the contact and particle loops even (a static schedule) instead of re-cutting them from "
+                  "their measured times");
 
   auto* mats = app.add_subcommand("materials", "material library");
   mats->require_subcommand(1);
@@ -301,7 +306,7 @@ int main(int argc, char** argv) {
       return cmd_surface_velocity(sprof_dir, sprof_times, sprof_x0, sprof_x1, sprof_st);
     }
     if (*mflow) return cmd_mass_flow(mflow_dir, mflow_scale, mflow_crit, mflow_until);
-    if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads, brepeat);
+    if (*bench) return cmd_bench(bjson, bcase, bsteps, bcache, bthreads, brepeat, beven);
     if (*mlist) return cmd_materials_list();
     if (*meval) return cmd_materials_eval(pair, Ts, mjson, interp);
     if (*plot) {

@@ -63,12 +63,24 @@ void DemSystem::integrate_first_half() {
   const Vec3* T = p.torque.data();
   const double* im = p.inv_mass.data();
   const double* iI = p.inv_inertia.data();
-#pragma omp parallel for schedule(static) if (n > kMinParallel)
-  for (size_t i = 0; i < n; ++i) {
-    v[i] += F[i] * (h * im[i]);
-    w[i] += T[i] * (h * iI[i]);
-    x[i] += v[i] * dt;
+  // The gather's split (compute_forces): each thread kicks the particles whose forces it summed.
+  particle_split_.prepare(n, omp_get_max_threads());
+#pragma omp parallel if (n > kMinParallel)
+  {
+    const BalancedSplit::Range share = particle_split_.range(omp_get_thread_num(), omp_get_num_threads());
+    for (size_t i = share.lo; i < share.hi; ++i) {
+      v[i] += F[i] * (h * im[i]);
+      w[i] += T[i] * (h * iI[i]);
+      x[i] += v[i] * dt;
+    }
   }
+}
+
+void DemSystem::pin_thread_shares(const std::vector<double>& shares) {
+  pair_split_.prepare(0, omp_get_max_threads());
+  particle_split_.prepare(0, omp_get_max_threads());
+  pair_split_.pin(shares);
+  particle_split_.pin(shares);
 }
 
 // ---------------------------------------------------------------- neighbour lists
@@ -608,10 +620,16 @@ void DemSystem::compute_forces() {
   size_t n_active = 0;
   for (size_t bl = 0; bl < nblocks; ++bl) n_active += (block_active_end_[bl] = active_end(bl)) - bl * kBlockPairs;
   const uint32_t* act_end = block_active_end_.data();
-  // Blocks in contiguous shares per thread (static): each thread then sums (in the gather below)
-  // mostly the records it wrote, which stay in its cache.
-#pragma omp parallel for schedule(static) if (n_active > kMinParallel)
-  for (size_t bl = 0; bl < nblocks; ++bl) {
+  // Blocks in contiguous shares per thread: each thread then sums (in the gather below) mostly the
+  // records it wrote, which stay in its cache. The shares are re-cut from the threads' measured
+  // times (balanced_split.hpp); which thread evaluates a block never changes its results.
+  pair_split_.prepare(nblocks, omp_get_max_threads());
+#pragma omp parallel if (n_active > kMinParallel)
+  {
+  const int pair_tid = omp_get_thread_num(), pair_team = omp_get_num_threads();
+  const BalancedSplit::Range pair_share = pair_split_.range(pair_tid, pair_team);
+  const double pair_t0 = omp_get_wtime();
+  for (size_t bl = pair_share.lo; bl < pair_share.hi; ++bl) {
    for (size_t k0 = bl * kBlockPairs; k0 < act_end[bl]; k0 += kChunkPairs) {
     const size_t k1 = std::min<size_t>(act_end[bl], k0 + kChunkPairs);
     uint32_t touching[kChunkPairs];
@@ -676,6 +694,10 @@ void DemSystem::compute_forces() {
    }
   }
 
+  pair_split_.record(pair_tid, pair_team, pair_share.hi - pair_share.lo, omp_get_wtime() - pair_t0);
+  }
+  pair_split_.rebalance();
+
   // Per particle: gather pair results in a fixed order, add walls and gravity, second half-kick.
   const uint32_t* __restrict off = part_off_.data();
   const uint32_t* __restrict pp = part_pairs_.data();
@@ -699,21 +721,24 @@ void DemSystem::compute_forces() {
   // by build_walls) per thread, grown here only when the candidates or the team grew: declared in
   // the loop as a 32-entry array, they were cleared for every particle with a wall candidate, 768
   // bytes of stores each (12% of this loop's time in the quick hopper, session 15, perf annotate),
-  // and a particle's candidates past the 32nd were ignored. The static schedule splits the
-  // particles as before.
+  // and a particle's candidates past the 32nd were ignored. The particles are split in contiguous
+  // shares re-cut from the threads' measured times, as the pairs are (balanced_split.hpp).
   const size_t n_cand_max = max_wall_candidates_;
   if (wall_cp_scratch_.size() < n_cand_max * size_t(omp_get_max_threads())) {
     wall_cp_scratch_.resize(n_cand_max * size_t(omp_get_max_threads()));
     wall_touch_scratch_.resize(wall_cp_scratch_.size());
   }
+  particle_split_.prepare(nl, omp_get_max_threads());
   ClosestPoint* const cp_scratch = wall_cp_scratch_.data();
   unsigned char* const touch_scratch = wall_touch_scratch_.data();
 #pragma omp parallel if (nl > kMinParallel)
   {
-  ClosestPoint* const cps = cp_scratch + size_t(omp_get_thread_num()) * n_cand_max;
-  unsigned char* const touch = touch_scratch + size_t(omp_get_thread_num()) * n_cand_max;
-#pragma omp for schedule(static)
-  for (size_t i = 0; i < nl; ++i) {
+  const int tid = omp_get_thread_num(), team = omp_get_num_threads();
+  ClosestPoint* const cps = cp_scratch + size_t(tid) * n_cand_max;
+  unsigned char* const touch = touch_scratch + size_t(tid) * n_cand_max;
+  const BalancedSplit::Range share = particle_split_.range(tid, team);
+  const double t0 = omp_get_wtime();
+  for (size_t i = share.lo; i < share.hi; ++i) {
     Vec3 f = grav * m[i];
     if (drag_mu > 0) f += drag_force_schiller_naumann(v[i], 2.0 * R[i], drag_mu, drag_rho);
     Vec3 tq{0, 0, 0};
@@ -793,7 +818,9 @@ void DemSystem::compute_forces() {
       ww[i] += tq * (h * iI[i]);
     }
   }
+  particle_split_.record(tid, team, share.hi - share.lo, omp_get_wtime() - t0);
   }
+  particle_split_.rebalance();
 }
 
 void DemSystem::dispatch_forces() {

@@ -3,6 +3,7 @@
 // linked cells, contact history that survives rebuilds, periodic images as ghosts, walls and
 // outlets. One driver, specialised once per run on the rolling model and on whether contact
 // properties follow temperature (HOOMD-style: choose at the case boundary, run a tight loop).
+#include "balanced_split.hpp"
 #include "contact_law.hpp"
 #include "particles.hpp"
 #include "walls.hpp"
@@ -176,6 +177,12 @@ public:
   // Outlet crossings awaiting deletion (DemSettings::outlet_delete_within_steps); a checkpoint keeps it.
   long pending_removal_step() const { return pending_removal_step_; }
   void set_pending_removal_step(long s) { pending_removal_step_ = s; }
+  // Pin the threads' shares of the pair loop and of the particle loops (fractions, one per thread
+  // of omp_get_max_threads()) and stop re-cutting them. For tests: no split may change a result.
+  void pin_thread_shares(const std::vector<double>& shares);
+  // The threads' current shares (-): of the pair loop's blocks, and of the local particles.
+  const BalancedSplit& pair_split() const { return pair_split_; }
+  const BalancedSplit& particle_split() const { return particle_split_; }
 
 private:
   template <RollingModel RM, bool VarT> void compute_forces();
@@ -229,6 +236,10 @@ private:
   bool in_front(size_t k) const { return pair_gap_[k] < 0; }  // pair k touched at the last build
   double max_displacement2_since_build() const;  // m^2, max_i |x_i - x_i at build|^2
   std::vector<unsigned char> pair_touch_;  // per pair: touching at this evaluation (the sweep's flag)
+
+  // The threads' shares of the pair loop (by block) and of the per-particle loops (the gather and
+  // the first half-kick), re-cut from their measured times (balanced_split.hpp).
+  BalancedSplit pair_split_, particle_split_;
 
   // Wall contact list (sorted by particle), history and results
   std::vector<uint32_t> wall_off_, wall_elem_;

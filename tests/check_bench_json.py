@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """`gransol bench --json --repeat 3` on a tiny bed (tests/bench_tiny.toml): the JSON's keys, one
 rate per round and thread count, the medians and bests taken over those rounds, and each
-thread count's median speedup the median of its per-round ratios. Checks the report, not the speed.
+thread count's median speedup the median of its per-round ratios, the loops' load imbalance, and
+--even-split. Checks the report, not the speed.
 
 Usage: check_bench_json.py GRANSOL CASE CACHE_DIR
 """
@@ -33,6 +34,14 @@ for t, r in res.items():
 ratios = [b / a for a, b in zip(res[1]["rounds_particle_steps_per_s"], res[2]["rounds_particle_steps_per_s"])]
 check("speedup: median of the per-round ratios", abs(j["speedup_2_over_1"] - statistics.median(ratios)) <= 2e-3 * statistics.median(ratios)
       and res[1]["speedup_over_1_median"] == 1)
+for t, r in res.items():
+    check(f"{t} thread(s): load imbalance of the pair and particle loops reported, >= 0",
+          all(k in r and r[k] >= 0 for k in ("pair_loop_imbalance_median", "particle_loop_imbalance_median")))
+check("one thread: no imbalance", res[1]["pair_loop_imbalance_median"] == 0 and res[1]["particle_loop_imbalance_median"] == 0)
+check("shares re-cut by default", j.get("thread_shares") == "balanced")
+even = json.loads(subprocess.run([gransol, "bench", "--json", "--case", case, "--cache", cache, "--steps", "5", "--even-split"],
+                                 check=True, capture_output=True, text=True).stdout)
+check("--even-split reported", even.get("thread_shares") == "even")
 bad = subprocess.run([gransol, "bench", "--case", case, "--cache", cache, "--repeat", "0"], capture_output=True, text=True)
 check("--repeat 0 refused", bad.returncode != 0 and "repeat" in bad.stderr)
 if failures:

@@ -152,6 +152,107 @@ TEST_CASE("a 2-thread run equals a 1-thread run bit for bit", "[determinism]") {
   CHECK(a.rebuilds == b.rebuilds);
 }
 
+TEST_CASE("a pinned lopsided split of the threads' work changes no result", "[determinism]") {
+  // The pair loop's blocks and the particle loops are cut into per-thread shares that move with the
+  // threads' measured speeds (balanced_split.hpp). Only which thread computes an item may move, never
+  // the item's result or the order of a sum: pinned at 85/15 and at 10/90, a 2-thread run must equal
+  // the 1-thread run bit for bit. The 1500 steps cross list rebuilds, so the pair blocks are re-cut.
+  auto run = [](int threads, std::vector<double> shares) {
+    omp_set_num_threads(threads);
+    Mat m;
+    m.E = 2.52e8;
+    DemSystem sys = random_box(m, RollingModel::CDT, 2e-6, 4000, 0.45, 0.3, 5);  // above the serial threshold
+    sys.settings.gravity = {3, 0, -9.81};
+    add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
+    sys.settings.periodic[2] = false;
+    sys.settings.box_lo.z = -0.01;
+    sys.settings.box_hi.z = 0.05;
+    if (!shares.empty()) sys.pin_thread_shares(shares);
+    sys.run(1500);
+    return sys;
+  };
+  const DemSystem a = run(1, {});
+  for (const std::vector<double>& shares : {std::vector<double>{0.85, 0.15}, std::vector<double>{0.1, 0.9}}) {
+    const DemSystem b = run(2, shares);
+    omp_set_num_threads(omp_get_num_procs());
+    INFO("pinned shares " << shares[0] << " / " << shares[1]);
+    CHECK(b.pair_split().share(0) == Approx(shares[0]));
+    CHECK(b.particle_split().share(0) == Approx(shares[0]));
+    REQUIRE(a.p.n_local == b.p.n_local);
+    bool same = true;
+    for (size_t i = 0; i < a.p.n_local; ++i)
+      same = same && a.p.id[i] == b.p.id[i] && a.p.pos[i] == b.p.pos[i] && a.p.vel[i] == b.p.vel[i] &&
+             a.p.omega[i] == b.p.omega[i];
+    CHECK(same);
+    CHECK(a.rebuilds == b.rebuilds);
+  }
+}
+
+TEST_CASE("the threads' shares follow their measured speeds", "[determinism][balance]") {
+  // Synthetic timings: each thread's time is the sum of its items' costs divided by its speed.
+  using gransol::dem::BalancedSplit;
+  auto drive = [](BalancedSplit& sp, size_t n, const std::vector<double>& speed, auto cost, int windows) {
+    const int T = int(speed.size());
+    std::vector<double> t(T);
+    for (int s = 0; s < windows * BalancedSplit::kWindowSteps; ++s) {
+      sp.prepare(n, T);
+      for (int th = 0; th < T; ++th) {
+        const auto r = sp.range(th, T);
+        double c = 0;
+        for (size_t i = r.lo; i < r.hi; ++i) c += cost(i);
+        t[th] = c / speed[th];
+        sp.record(th, T, r.hi - r.lo, t[th]);
+      }
+      sp.rebalance();
+    }
+    return t;  // the last step's times (s)
+  };
+  SECTION("uniform items, one thread 1.5x slower: shares 0.6 / 0.4, equal times") {
+    BalancedSplit sp;
+    const auto t = drive(sp, 100000, {1.0, 1.0 / 1.5}, [](size_t) { return 1e-6; }, 20);
+    CHECK(sp.share(0) == Approx(0.6).margin(0.002));
+    CHECK(t[1] / t[0] == Approx(1.0).margin(0.01));
+  }
+  SECTION("equal threads, items whose cost grows along the loop: the cut moves towards the costly end") {
+    // cost(i) = 1 + 3 i / n: equal halves of the work where c + 1.5 c^2 = 1.25, c = (sqrt(8.5) - 1) / 3 = 0.63849
+    BalancedSplit sp;
+    const size_t n = 100000;
+    const auto t = drive(sp, n, {1.0, 1.0}, [n](size_t i) { return 1e-7 * (1.0 + 3.0 * double(i) / double(n)); }, 30);
+    CHECK(sp.share(0) == Approx(0.63849).margin(0.003));
+    CHECK(t[1] / t[0] == Approx(1.0).margin(0.02));
+  }
+  SECTION("three threads: the ranges stay contiguous, ordered and cover every item") {
+    BalancedSplit sp;
+    drive(sp, 1000, {1.0, 0.3, 2.0}, [](size_t) { return 1e-6; }, 10);
+    for (size_t n : {size_t(0), size_t(1), size_t(2), size_t(7), size_t(1000), size_t(123457)}) {
+      sp.prepare(n, 3);
+      size_t next = 0;
+      for (int th = 0; th < 3; ++th) {
+        const auto r = sp.range(th, 3);
+        CHECK(r.lo == next);
+        CHECK(r.hi >= r.lo);
+        next = r.hi;
+      }
+      CHECK(next == n);
+    }
+    // a region run serially by its if clause: one thread takes everything
+    sp.prepare(50, 3);
+    CHECK(sp.range(0, 1).lo == 0);
+    CHECK(sp.range(0, 1).hi == 50);
+  }
+  SECTION("a thread that stalls keeps at least a quarter of an even share") {
+    BalancedSplit sp;
+    drive(sp, 10000, {1.0, 1e-4}, [](size_t) { return 1e-6; }, 20);
+    CHECK(sp.share(1) == Approx(0.25 / 2));  // kMinShareFactor / threads
+  }
+  SECTION("a window without a measurement keeps the split") {
+    BalancedSplit sp;
+    sp.prepare(100, 2);
+    for (int s = 0; s < 3 * BalancedSplit::kWindowSteps; ++s) sp.rebalance();
+    CHECK(sp.share(0) == 0.5);
+  }
+}
+
 TEST_CASE("contact history survives list rebuilds", "[neighbors]") {
   // A sphere resting on a slope below its sliding limit holds still only if its tangential spring
   // is kept; forcing a rebuild every step must not change that.
