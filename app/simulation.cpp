@@ -720,6 +720,9 @@ int Simulation::run() {
     line("Thermal", module ? module->seconds() : 0.0);
     line("Output", output_seconds_);
     line("Other", other);
+    if (threads_ > 1 && sys_->pair_split().measured_steps() > 0)
+      std::fprintf(stderr, "  Imbalance (slowest thread over the mean): contact loop %.1f%%, particle loop %.1f%%\n",
+                   100 * sys_->pair_split().imbalance(), 100 * sys_->particle_split().imbalance());
   }
   return code;
 }
