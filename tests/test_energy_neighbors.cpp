@@ -127,22 +127,27 @@ TEST_CASE("contact set equals brute force in a list of many blocks, and when rad
   }
 }
 
-TEST_CASE("a 2-thread run equals a 1-thread run bit for bit", "[determinism]") {
-  auto run = [](int threads) {
-    omp_set_num_threads(threads);
-    Mat m;
-    m.E = 2.52e8;
-    DemSystem sys = random_box(m, RollingModel::CDT, 2e-6, 4000, 0.45, 0.3, 5);  // above the serial threshold
-    sys.settings.gravity = {3, 0, -9.81};
-    add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
-    sys.settings.periodic[2] = false;
-    sys.settings.box_lo.z = -0.01;
-    sys.settings.box_hi.z = 0.05;
-    sys.run(1500);
-    return sys;
-  };
-  DemSystem a = run(1), b = run(2);
+// The determinism tests' flow: 4000 spheres (above the serial threshold) sliding on a floor for
+// 1500 steps, which cross list rebuilds; `shares` pins the threads' split of the work (empty: the
+// split re-cut from measured times, as in a run).
+static DemSystem determinism_box(int threads, const std::vector<double>& shares = {}) {
+  omp_set_num_threads(threads);
+  Mat m;
+  m.E = 2.52e8;
+  DemSystem sys = random_box(m, RollingModel::CDT, 2e-6, 4000, 0.45, 0.3, 5);
+  sys.settings.gravity = {3, 0, -9.81};
+  add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
+  sys.settings.periodic[2] = false;
+  sys.settings.box_lo.z = -0.01;
+  sys.settings.box_hi.z = 0.05;
+  if (!shares.empty()) sys.pin_thread_shares(shares);
+  sys.run(1500);
   omp_set_num_threads(omp_get_num_procs());
+  return sys;
+}
+
+// Every local particle's id, position, velocity and spin equal bit for bit, and the same rebuilds.
+static void check_bit_identical(const DemSystem& a, const DemSystem& b) {
   REQUIRE(a.p.n_local == b.p.n_local);
   bool same = true;
   for (size_t i = 0; i < a.p.n_local; ++i)
@@ -152,39 +157,22 @@ TEST_CASE("a 2-thread run equals a 1-thread run bit for bit", "[determinism]") {
   CHECK(a.rebuilds == b.rebuilds);
 }
 
+TEST_CASE("a 2-thread run equals a 1-thread run bit for bit", "[determinism]") {
+  check_bit_identical(determinism_box(1), determinism_box(2));
+}
+
 TEST_CASE("a pinned lopsided split of the threads' work changes no result", "[determinism]") {
   // The pair loop's blocks and the particle loops are cut into per-thread shares that move with the
   // threads' measured speeds (balanced_split.hpp). Only which thread computes an item may move, never
   // the item's result or the order of a sum: pinned at 85/15 and at 10/90, a 2-thread run must equal
   // the 1-thread run bit for bit. The 1500 steps cross list rebuilds, so the pair blocks are re-cut.
-  auto run = [](int threads, std::vector<double> shares) {
-    omp_set_num_threads(threads);
-    Mat m;
-    m.E = 2.52e8;
-    DemSystem sys = random_box(m, RollingModel::CDT, 2e-6, 4000, 0.45, 0.3, 5);  // above the serial threshold
-    sys.settings.gravity = {3, 0, -9.81};
-    add_wall(sys, m, make_plane({0, 0, 0}, {0, 0, 1}, 1, 0));
-    sys.settings.periodic[2] = false;
-    sys.settings.box_lo.z = -0.01;
-    sys.settings.box_hi.z = 0.05;
-    if (!shares.empty()) sys.pin_thread_shares(shares);
-    sys.run(1500);
-    return sys;
-  };
-  const DemSystem a = run(1, {});
+  const DemSystem a = determinism_box(1);
   for (const std::vector<double>& shares : {std::vector<double>{0.85, 0.15}, std::vector<double>{0.1, 0.9}}) {
-    const DemSystem b = run(2, shares);
-    omp_set_num_threads(omp_get_num_procs());
+    const DemSystem b = determinism_box(2, shares);
     INFO("pinned shares " << shares[0] << " / " << shares[1]);
     CHECK(b.pair_split().share(0) == Approx(shares[0]));
     CHECK(b.particle_split().share(0) == Approx(shares[0]));
-    REQUIRE(a.p.n_local == b.p.n_local);
-    bool same = true;
-    for (size_t i = 0; i < a.p.n_local; ++i)
-      same = same && a.p.id[i] == b.p.id[i] && a.p.pos[i] == b.p.pos[i] && a.p.vel[i] == b.p.vel[i] &&
-             a.p.omega[i] == b.p.omega[i];
-    CHECK(same);
-    CHECK(a.rebuilds == b.rebuilds);
+    check_bit_identical(a, b);
   }
 }
 
