@@ -43,6 +43,8 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
   // [threads - 1][round]: the contact (pair) loop's and the particle loop's load imbalance (-),
   // slowest thread's time over the mean thread's, minus 1 (dem/balanced_split.hpp)
   std::vector<std::vector<double>> pair_imb(max_threads), part_imb(max_threads);
+  // [threads - 1][round]: both loops' busy time summed over the threads (s)
+  std::vector<std::vector<double>> loop_thread_s(max_threads);
   size_t n = 0, pairs = 0;
   long rebuilds = 0;
   double contacts = 0;
@@ -67,16 +69,21 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
       rate[t - 1].push_back(double(n) * timed_steps / s);
       pair_imb[t - 1].push_back(sys.pair_split().imbalance());
       part_imb[t - 1].push_back(sys.particle_split().imbalance());
+      loop_thread_s[t - 1].push_back(sys.pair_split().thread_seconds() + sys.particle_split().thread_seconds());
       std::fprintf(stderr,
                    "bench: round %d, %d thread(s): %.3f s, neighbour %.3f s, force %.3f s, integrate %.3f s; imbalance: pair loop %.1f%%, "
-                   "particle loop %.1f%%; thread 0's share: %.3f of the blocks, %.3f of the particles\n",
+                   "particle loop %.1f%%; thread 0's share: %.3f of the blocks, %.3f of the particles; the loops' thread time %.3f s\n",
                    r + 1, t, s, sys.timers.neighbor, sys.timers.force, sys.timers.integrate, 100 * pair_imb[t - 1].back(),
-                   100 * part_imb[t - 1].back(), sys.pair_split().share(0), sys.particle_split().share(0));
+                   100 * part_imb[t - 1].back(), sys.pair_split().share(0), sys.particle_split().share(0), loop_thread_s[t - 1].back());
     }
-  // Per round, the speedup of t threads over 1 thread of the same round.
-  std::vector<std::vector<double>> speedup(max_threads);
+  // Per round, the speedup of t threads over 1 thread of the same round, and the loops' thread time
+  // at t threads over that at 1 thread (1: the work costs the same on t cores as on one).
+  std::vector<std::vector<double>> speedup(max_threads), time_ratio(max_threads);
   for (int t = 1; t <= max_threads; ++t)
-    for (int r = 0; r < repeat; ++r) speedup[t - 1].push_back(rate[t - 1][r] / rate[0][r]);
+    for (int r = 0; r < repeat; ++r) {
+      speedup[t - 1].push_back(rate[t - 1][r] / rate[0][r]);
+      time_ratio[t - 1].push_back(loop_thread_s[0][r] > 0 ? loop_thread_s[t - 1][r] / loop_thread_s[0][r] : 0.0);
+    }
   auto best = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   if (json) {
     std::printf("{\"particles\": %zu, \"steps\": %ld, \"rounds\": %d, \"half_list_pairs_per_particle\": %.3f, "
@@ -86,8 +93,9 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
       std::printf("%s{\"threads\": %d, \"particle_steps_per_s\": %.6g, \"best_particle_steps_per_s\": %.6g, \"rounds_particle_steps_per_s\": [",
                   t > 1 ? ", " : "", t, median(rate[t - 1]), best(rate[t - 1]));
       for (int r = 0; r < repeat; ++r) std::printf("%s%.6g", r ? ", " : "", rate[t - 1][r]);
-      std::printf("], \"speedup_over_1_median\": %.4g, \"pair_loop_imbalance_median\": %.4g, \"particle_loop_imbalance_median\": %.4g}",
-                  median(speedup[t - 1]), median(pair_imb[t - 1]), median(part_imb[t - 1]));
+      std::printf("], \"speedup_over_1_median\": %.4g, \"pair_loop_imbalance_median\": %.4g, \"particle_loop_imbalance_median\": %.4g, "
+                  "\"loop_thread_time_over_1_median\": %.4g}",
+                  median(speedup[t - 1]), median(pair_imb[t - 1]), median(part_imb[t - 1]), median(time_ratio[t - 1]));
     }
     std::printf("], \"particle_steps_per_s\": {");
     for (int t = 1; t <= max_threads; ++t) std::printf("%s\"%d\": %.6g", t > 1 ? ", " : "", t, median(rate[t - 1]));
@@ -95,9 +103,9 @@ int cmd_bench(bool json, const std::string& case_path, long timed_steps, const s
   } else {
     for (int t = 1; t <= max_threads; ++t)
       std::printf("%d thread(s): %.4g particle-steps/s (%.1f ns per particle-step; median of %d round(s), best %.4g), speedup %.3gx; "
-                  "imbalance: pair loop %.1f%%, particle loop %.1f%%\n",
+                  "imbalance: pair loop %.1f%%, particle loop %.1f%%; the loops' thread time %.3fx one thread's\n",
                   t, median(rate[t - 1]), 1e9 / median(rate[t - 1]), repeat, best(rate[t - 1]), median(speedup[t - 1]),
-                  100 * median(pair_imb[t - 1]), 100 * median(part_imb[t - 1]));
+                  100 * median(pair_imb[t - 1]), 100 * median(part_imb[t - 1]), median(time_ratio[t - 1]));
   }
   return 0;
 }

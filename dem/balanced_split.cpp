@@ -38,8 +38,7 @@ void BalancedSplit::record(int t, int team, size_t items, double seconds) {
 }
 
 void BalancedSplit::rebalance() {
-  if (threads_ < 2) return;
-  // This step's imbalance, if every thread recorded
+  // This step's imbalance and busy time, if every thread recorded
   double step_max = 0, step_sum = 0;
   bool all = true;
   for (Slot& s : slot_) {
@@ -52,6 +51,10 @@ void BalancedSplit::rebalance() {
     max_sum_ += step_max;
     mean_sum_ += step_sum / threads_;
     ++measured_steps_;
+  }
+  if (threads_ < 2) {
+    for (Slot& s : slot_) s.seconds = s.items = 0;
+    return;
   }
   if (pinned_) {
     for (Slot& s : slot_) s.seconds = s.items = 0;

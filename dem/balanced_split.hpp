@@ -49,6 +49,10 @@ public:
   // planned team recorded a time, sum of the slowest thread's time / sum of the mean time - 1.
   // 0.05 means the loop took 5% longer than if the work had been spread to finish together.
   double imbalance() const { return mean_sum_ > 0 ? max_sum_ / mean_sum_ - 1.0 : 0.0; }
+  // The threads' busy time in the loop since reset_statistics(), summed over the threads (s). Set
+  // against a 1-thread run's over the same steps it says how much more the same work costs on
+  // several cores at once (shared cache and memory), the other bound of the speedup.
+  double thread_seconds() const { return threads_ * mean_sum_; }
   long measured_steps() const { return measured_steps_; }
   void reset_statistics() { max_sum_ = mean_sum_ = 0; measured_steps_ = 0; }
 

@@ -37,6 +37,7 @@ check("speedup: median of the per-round ratios", abs(j["speedup_2_over_1"] - sta
 for t, r in res.items():
     check(f"{t} thread(s): load imbalance of the pair and particle loops reported, >= 0",
           all(k in r and r[k] >= 0 for k in ("pair_loop_imbalance_median", "particle_loop_imbalance_median")))
+check("one thread: the loops' thread time over one thread's is 1", res[1].get("loop_thread_time_over_1_median") in (0, 1))
 check("one thread: no imbalance", res[1]["pair_loop_imbalance_median"] == 0 and res[1]["particle_loop_imbalance_median"] == 0)
 check("shares re-cut by default", j.get("thread_shares") == "balanced")
 even = json.loads(subprocess.run([gransol, "bench", "--json", "--case", case, "--cache", cache, "--steps", "5", "--even-split"],

@@ -233,6 +233,24 @@ TEST_CASE("the threads' shares follow their measured speeds", "[determinism][bal
     drive(sp, 10000, {1.0, 1e-4}, [](size_t) { return 1e-6; }, 20);
     CHECK(sp.share(1) == Approx(0.25 / 2));  // kMinShareFactor / threads
   }
+  SECTION("the imbalance and the thread time count what the threads recorded") {
+    BalancedSplit sp;
+    sp.prepare(100, 2);
+    sp.record(0, 2, 50, 1.0);
+    sp.record(1, 2, 50, 3.0);
+    sp.rebalance();
+    sp.record(0, 2, 50, 1.0);  // a step in which thread 1 recorded nothing is not counted
+    sp.rebalance();
+    CHECK(sp.measured_steps() == 1);
+    CHECK(sp.imbalance() == Approx(0.5));  // slowest 3 s over the mean 2 s
+    CHECK(sp.thread_seconds() == Approx(4.0));
+    BalancedSplit one;
+    one.prepare(100, 1);
+    one.record(0, 1, 100, 2.0);
+    one.rebalance();
+    CHECK(one.imbalance() == 0);
+    CHECK(one.thread_seconds() == Approx(2.0));
+  }
   SECTION("a window without a measurement keeps the split") {
     BalancedSplit sp;
     sp.prepare(100, 2);
