@@ -40,7 +40,8 @@ public:
   // The fraction of the items thread t takes now (-).
   double share(int t) const { return cut_[t + 1] - cut_[t]; }
   int threads() const { return threads_; }
-  // Pin the shares (fractions summing to 1; one per thread) and stop re-cutting. For tests: a
+  // Pin the shares (fractions summing to 1; one per thread) and stop re-cutting, until prepare()
+  // is called with another thread count (which starts again from even, unpinned). For tests: a
   // split, however lopsided, must not change any result; and for `gransol bench --even-split`,
   // which pins even shares (the static schedule) to measure what the re-cutting gains.
   void pin(const std::vector<double>& shares);
