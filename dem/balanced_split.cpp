@@ -52,11 +52,8 @@ void BalancedSplit::rebalance() {
     mean_sum_ += step_sum / threads_;
     ++measured_steps_;
   }
-  if (threads_ < 2) {
-    for (Slot& s : slot_) s.seconds = s.items = 0;
-    return;
-  }
-  if (pinned_) {
+  // One thread, or a pinned split: nothing to re-cut; the window's sums are not needed
+  if (threads_ < 2 || pinned_) {
     for (Slot& s : slot_) s.seconds = s.items = 0;
     return;
   }

@@ -330,6 +330,11 @@ def span_rows(series, span=0.5):
     return min(rows[:-1], key=lambda r: abs(r["t_s"] - (b["t_s"] - span))), b
 
 
+def discharge_between(series, a, b):
+    """Mass leaving the hopper (x < 0) between rows a and b, full width, g/s."""
+    return 1e3 * series["mass_flow_scale"] * (a["mass_hopper_kg"] - b["mass_hopper_kg"]) / (b["t_s"] - a["t_s"])
+
+
 def discharge_rate(series, span=0.5):
     """Mass leaving the hopper (x < 0), full width, g/s, over the last `span` s of tabulated rows
     (or the whole run if shorter), with that window; None with fewer than two rows past t = 0."""
@@ -337,8 +342,7 @@ def discharge_rate(series, span=0.5):
     if ab is None:
         return None
     a, b = ab
-    rate = 1e3 * series["mass_flow_scale"] * (a["mass_hopper_kg"] - b["mass_hopper_kg"]) / (b["t_s"] - a["t_s"])
-    return rate, a["t_s"], b["t_s"]
+    return discharge_between(series, a, b), a["t_s"], b["t_s"]
 
 
 def plane_budget(series, span=0.5):
@@ -352,7 +356,7 @@ def plane_budget(series, span=0.5):
         return None
     a, b = ab
     sc, dt = 1e3 * series["mass_flow_scale"], b["t_s"] - a["t_s"]
-    d = discharge_rate(series, span)[0]  # over the same two rows
+    d = discharge_between(series, a, b)
     out = sc * (b["mass_out_kg"] - a["mass_out_kg"]) / dt
     return {"t0_s": a["t_s"], "t1_s": b["t_s"], "discharge_g_s": d, "outflow_g_s": out, "gain_g_s": d - out,
             "plane_g": sc * b["mass_plane_kg"], "front_speed_m_s": (b["dense_front_m"] - a["dense_front_m"]) / dt}

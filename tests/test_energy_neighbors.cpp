@@ -198,15 +198,15 @@ TEST_CASE("the threads' shares follow their measured speeds", "[determinism][bal
   SECTION("uniform items, one thread 1.5x slower: shares 0.6 / 0.4, equal times") {
     BalancedSplit sp;
     const auto t = drive(sp, 100000, {1.0, 1.0 / 1.5}, [](size_t) { return 1e-6; }, 20);
-    CHECK(sp.share(0) == Approx(0.6).margin(0.002));
+    CHECK(sp.share(0) == Approx(1.5 / (1.0 + 1.5)).margin(0.002));  // shares in proportion to the speeds
     CHECK(t[1] / t[0] == Approx(1.0).margin(0.01));
   }
   SECTION("equal threads, items whose cost grows along the loop: the cut moves towards the costly end") {
-    // cost(i) = 1 + 3 i / n: equal halves of the work where c + 1.5 c^2 = 1.25, c = (sqrt(8.5) - 1) / 3 = 0.63849
+    // cost(i) = 1 + 3 i / n: equal halves of the work where c + 1.5 c^2 = 1.25, c = (sqrt(8.5) - 1) / 3 = 0.6385
     BalancedSplit sp;
     const size_t n = 100000;
     const auto t = drive(sp, n, {1.0, 1.0}, [n](size_t i) { return 1e-7 * (1.0 + 3.0 * double(i) / double(n)); }, 30);
-    CHECK(sp.share(0) == Approx(0.63849).margin(0.003));
+    CHECK(sp.share(0) == Approx((std::sqrt(8.5) - 1.0) / 3.0).margin(0.003));
     CHECK(t[1] / t[0] == Approx(1.0).margin(0.02));
   }
   SECTION("three threads: the ranges stay contiguous, ordered and cover every item") {
