@@ -72,7 +72,11 @@ SteadyMassFlow steady_mass_flow(const std::vector<double>& out_t_any, const std:
   std::vector<double> ti, mi;
   for (size_t i = 0; i < in_t.size(); ++i)
     if (in_t[i] >= r.window_from_s - 1e-12) { ti.push_back(in_t[i]); mi.push_back(in_cum[i]); }
-  r.inflow_kg_s = line_fit(ti, mi).first;
+  // A case filled once before the window (the Chapter 2 hopper) inserts nothing in it: its cumulative
+  // inserted mass is constant there, and the fit would return round-off (1e-32 kg/s, not 0), which made
+  // the inlet-outlet difference 5e29%. No insertion in the window: no inflow, no difference (NaN, null).
+  const bool inserted_in_window = mi.size() >= 2 && mi.back() != mi.front();
+  r.inflow_kg_s = inserted_in_window ? line_fit(ti, mi).first : 0.0;
   r.inlet_outlet_diff_pct = r.inflow_kg_s > 0 ? 100.0 * (r.beta1_kg_s - r.inflow_kg_s) / r.inflow_kg_s : NAN;
   return r;
 }

@@ -7,6 +7,7 @@
 #include "app/case.hpp"
 #include "app/effects.hpp"
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -468,4 +469,12 @@ TEST_CASE("steady mass flow: t_s, the Eq. 3.11 trendline and the inlet-outlet di
   const auto g = analysis::steady_mass_flow(ot2, om2, it, im, t_end);
   CHECK_FALSE(g.steady);
   CHECK(g.window_from_s == Approx(1.5));
+  // A one-off fill (the hopper): the inserted mass is constant after t = 0, a value whose mean over the
+  // rows is not exactly itself in floating point. No inflow then, and no inlet-outlet difference.
+  std::vector<double> im_fill(it.size(), 0.1 * 0.7 * 3.0 / 0.9);
+  const auto h = analysis::steady_mass_flow(ot, om, it, im_fill, t_end);
+  CHECK(h.steady);
+  CHECK(h.beta1_kg_s == Approx(R).epsilon(0.01));
+  CHECK(h.inflow_kg_s == 0.0);
+  CHECK(std::isnan(h.inlet_outlet_diff_pct));
 }
