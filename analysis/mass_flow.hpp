@@ -24,8 +24,8 @@ struct SteadyMassFlow {
   double window_from_s = 0, window_to_s = 0;  // fit window (s)
   double beta1_kg_s = 0;   // slope of the mass-out trendline (kg/s)
   double beta0_kg = 0;     // its intercept (kg)
-  double inflow_kg_s = 0;  // slope of the inserted mass over the same window (kg/s)
-  double inlet_outlet_diff_pct = 0;  // 100 (beta_1 - inflow) / inflow
+  double inflow_kg_s = 0;  // slope of the inserted mass over the same window (kg/s); 0 if none was inserted in it
+  double inlet_outlet_diff_pct = 0;  // 100 (beta_1 - inflow) / inflow (%); NaN (null in JSON) without inflow
   int events = 0;          // outlet events in the window
 };
 
