@@ -72,7 +72,7 @@ def write(fid, rolling):
     L = [f"# Chapter 2 hopper release, {fid} fidelity, {rolling.upper()} rolling friction (thesis sections 2.3-2.4).",
          "# Written by make_cases.py; regenerate rather than edit. Tables cited inline; the hopper's shape is an",
          "# assumption (Figure 2.5 is not in the text): see make_cases.py and docs/cases/hopper.md.",
-         "[run]", f'name = "hopper_{fid}_{rolling}"', "duration_s = 5.0              # Figure 2.12's last time",
+         "[run]", f'name = "hopper_{fid}_{rolling}"', "duration_s = 5.015            # Figure 2.12's last time, 5 s, and its t + dt snapshot (5.01 s) for the Appendix A.4 average",
          f"dt_s = {dt:g}", "seed = 1",
          f"particles_estimate = {round(n_fill)}",
          f'particles_estimate_source = "the fill: {N_THESIS} particles (section 2.3.3) x strip width / 8 mm; it only drains"',
