@@ -38,6 +38,11 @@ L_PLANE_TOTAL, L_FLOW = 0.3114, 0.2464
 H_GAP, H_OUT = 0.0035, 0.0762
 THETA_HOPPER, THETA_PLANE = 30.0, 27.3
 L_HOPPER = L_PLANE_TOTAL - L_FLOW            # 65.0 mm
+T_LAST_FIGURE = 5.0                          # s: Figure 2.12's last time
+SNAPSHOT_DT = 0.01                           # s: Appendix A.4 averages the model at t - dt, t, t + dt
+# Run past t + dt by half a snapshot, so the 5.01 s snapshot exists and the run's final one (5.015 s)
+# stays outside the +-0.011 s averaging window of `gransol surface-velocity`.
+DURATION = T_LAST_FIGURE + 1.5 * SNAPSHOT_DT
 T_GATE = 0.001                                # gate plate thickness, m (assumed: Table 2.1 gives none for it)
 N_THESIS = 187890                             # section 2.3.3
 PHI_FILL = 0.5                                # section 2.3.3
@@ -72,12 +77,12 @@ def write(fid, rolling):
     L = [f"# Chapter 2 hopper release, {fid} fidelity, {rolling.upper()} rolling friction (thesis sections 2.3-2.4).",
          "# Written by make_cases.py; regenerate rather than edit. Tables cited inline; the hopper's shape is an",
          "# assumption (Figure 2.5 is not in the text): see make_cases.py and docs/cases/hopper.md.",
-         "[run]", f'name = "hopper_{fid}_{rolling}"', "duration_s = 5.015            # Figure 2.12's last time, 5 s, and its t + dt snapshot (5.01 s) for the Appendix A.4 average",
+         "[run]", f'name = "hopper_{fid}_{rolling}"', f"duration_s = {DURATION:g}            # Figure 2.12's last time, 5 s, and its t + dt snapshot (5.01 s) for the Appendix A.4 average",
          f"dt_s = {dt:g}", "seed = 1",
          f"particles_estimate = {round(n_fill)}",
          f'particles_estimate_source = "the fill: {N_THESIS} particles (section 2.3.3) x strip width / 8 mm; it only drains"',
          "", "[output]", "timeseries_interval_s = 0.01",
-         "snapshot_interval_s = 0.01            # Appendix A.4 averages the model at t - dt, t, t + dt",
+         f"snapshot_interval_s = {SNAPSHOT_DT:g}            # Appendix A.4 averages the model at t - dt, t, t + dt",
          "checkpoint_interval_s = 0.5", f"mass_flow_scale = {0.0508 / W:.4f}   # to the 50.8 mm inlet width b_in (Table 2.1)",
          "", "[materials]", f"E_scale = {E_scale:g}" + ("                  # quick: E / 1e4" if quick else ""),
          "", "[materials.define.symmetry]", "E_Pa = 360e9                        # frictionless side walls with the alumina's stiffness",
