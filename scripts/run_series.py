@@ -221,6 +221,39 @@ def calibration_lines(long_runs, target_g_s=EXPERIMENT_G_S, reference_period=DEF
     return lines
 
 
+def period_effect_lines(long_runs, reference_period=DEFAULT_PERIOD_S):
+    """Markdown lines for the question the calibration leaves (docs/cases/incline_hightemp.md): does a
+    change of the insertion period act alike at every temperature, so that Table 3.9's changes
+    (ratios against 23 C) survive it? Per temperature T other than 23 C and period P other than the
+    reference, over the seeds run at T and at 23 C at both periods (common random numbers, as in
+    calibration_lines): the paired outflow ratio P / reference at T and at 23 C, their quotient
+    (1 where the period acts alike), and the change against 23 C at each period. Rates as in
+    steady_change_lines (`gransol mass-flow --bin 0.2`); none when no such quadruple of runs exists."""
+    rate = lambda e: e["mass_flow"]["bin 0.2 s"]["mass_flow_g_per_s"]
+    runs = {}
+    for k, e in long_runs.items():
+        T, P = case_temperature_C(e["case"]), run_period(k, e)
+        if T is not None and P is not None:
+            runs[(T, round(P, 9), run_seed(k, e))] = rate(e)
+    ref = next((P for (_, P, _) in runs if same_period(P, reference_period)), None)
+    if ref is None:
+        return []
+    rows = []
+    for (T, P, s) in sorted(runs):
+        if T == 23 or same_period(P, ref) or any(q not in runs for q in ((T, ref, s), (23, P, s), (23, ref, s))):
+            continue
+        rT, r23 = runs[(T, P, s)] / runs[(T, ref, s)], runs[(23, P, s)] / runs[(23, ref, s)]
+        rows.append(f"| {T} | {P:g} | {s} | {runs[(T, P, s)]:.2f} | {runs[(T, ref, s)]:.2f} | {rT:.4f} | {r23:.4f} | {rT / r23:.4f} | "
+                    f"{100 * (runs[(T, ref, s)] / runs[(23, ref, s)] - 1):+.1f}% | {100 * (runs[(T, P, s)] / runs[(23, P, s)] - 1):+.1f}% |")
+    if not rows:
+        return []
+    return [f"**The insertion period at other temperatures** (paired by seed against the reference period {ref:g} s and against "
+            "23 C; steady outflow from `gransol mass-flow --bin 0.2`, full width; quotient 1: the period acts alike at T and at 23 C):", "",
+            "| T, C | period, s | seed | outflow at the period, g/s | outflow at the reference, g/s | ratio at T | ratio at 23 C | "
+            "quotient | change vs 23 C at the reference | change vs 23 C at the period |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"] + rows
+
+
 def steady_section(long_runs):
     """The report's lines for the runs taken past 2.5 s: their table, Tables 3.9-3.10 at the
     default insertion period, and the period's calibration at 23 C where other periods were run.
@@ -233,4 +266,7 @@ def steady_section(long_runs):
     cal = calibration_lines(long_runs)
     if cal:
         lines += [""] + cal
+    pe = period_effect_lines(long_runs)
+    if pe:
+        lines += [""] + pe
     return lines

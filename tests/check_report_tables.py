@@ -100,6 +100,18 @@ sec = rs.steady_section(cal)
 heads = [next((i for i, l in enumerate(sec) if l.startswith(h)), -1) for h in ("**Runs taken", "**Tables 3.9", "**The insertion period")]
 check("steady section: long-run table, steady table and calibration, in order", -1 < heads[0] < heads[1] < heads[2])
 
+# The period at other temperatures: 800 C seed 1 at 0.036 s (1.0 g/s) against 0.03 s (2.0): ratio 0.5; 23 C seed 1:
+# 11.4 / 12 = 0.95; quotient 0.5 / 0.95 = 0.5263; changes vs 23 C 2 / 12 - 1 = -83.3% and 1 / 11.4 - 1 = -91.2%.
+# 800 C seed 2 has no 0.036 s run, 400 C no 0.036 s run: no rows for them.
+pe = rs.period_effect_lines(cal)
+prow = [[c.strip() for c in l.split("|")[1:-1]] for l in pe if l.startswith("| 8")]
+check("period at other temperatures: one paired row", len(prow) == 1 and prow[0][:3] == ["800", "0.036", "1"])
+check("period at other temperatures: ratios, quotient, changes", prow[0][3:] == ["1.00", "2.00", "0.5000", "0.9500", "0.5263", "-83.3%", "-91.2%"])
+check("period at other temperatures: none without a paired 23 C run",
+      rs.period_effect_lines({k: v for k, v in cal.items() if k != "/r/23C_P0.036"}) == [])
+check("period at other temperatures: in the steady section, after the calibration",
+      next(i for i, l in enumerate(sec) if l.startswith("**The insertion period at other")) > heads[2])
+
 ll = rs.long_run_lines(runs)
 body = [l for l in ll if l.startswith("| incline")]
 check("long-run table: sorted by temperature, then seed",
