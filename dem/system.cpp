@@ -663,22 +663,31 @@ void DemSystem::compute_forces() {
     ContactBatch<kLanes> bt;
     for (int s0 = 0; s0 < nt; s0 += kLanes) {
       const int nv = std::min(kLanes, nt - s0);
+      // The lanes' indices first, then the loads as one vectorisable loop over the lanes (gathers),
+      // then the per-pair properties, whose table lookup stays scalar.
+      alignas(64) uint32_t la[kLanes], lb[kLanes], lk[kLanes];
       for (int l = 0; l < kLanes; ++l) {
         const uint32_t k = touching[s0 + std::min(l, nv - 1)];  // spare lanes repeat the last contact, unsaved
-        const uint32_t a = pr[k].a, b = pr[k].b;
-        const Vec3 d = x[a] - x[b], dv = v[a] - v[b];
-        bt.dx[l] = d.x; bt.dy[l] = d.y; bt.dz[l] = d.z;
+        lk[l] = k; la[l] = pr[k].a; lb[l] = pr[k].b;
+      }
+#pragma omp simd
+      for (int l = 0; l < kLanes; ++l) {
+        const uint32_t a = la[l], b = lb[l], k = lk[l];
+        bt.dx[l] = x[a].x - x[b].x; bt.dy[l] = x[a].y - x[b].y; bt.dz[l] = x[a].z - x[b].z;
         bt.rsum[l] = R[a] + R[b];
-        bt.vx[l] = dv.x; bt.vy[l] = dv.y; bt.vz[l] = dv.z;
+        bt.vx[l] = v[a].x - v[b].x; bt.vy[l] = v[a].y - v[b].y; bt.vz[l] = v[a].z - v[b].z;
         bt.wix[l] = w[a].x; bt.wiy[l] = w[a].y; bt.wiz[l] = w[a].z;
         bt.wjx[l] = w[b].x; bt.wjy[l] = w[b].y; bt.wjz[l] = w[b].z;
         bt.Ri[l] = R[a]; bt.Rj[l] = R[b];
         bt.cn_sum[l] = cn[a] + cn[b]; bt.ct_sum[l] = ct[a] + ct[b];
         bt.mi[l] = m[a]; bt.mj[l] = m[b];
-        contact_properties<VarT>(tab[mat[a] * nm + mat[b]], VarT ? 0.5 * (T[a] + T[b]) : 0.0, bt.beta[l], bt.mu_s[l], bt.mu_r[l]);
         bt.coh_per_mass[l] = coh;
         bt.sx[l] = shear[k].x; bt.sy[l] = shear[k].y; bt.sz[l] = shear[k].z;
         if constexpr (kRollHistory) { bt.mx[l] = roll[k].x; bt.my[l] = roll[k].y; bt.mz[l] = roll[k].z; }
+      }
+      for (int l = 0; l < kLanes; ++l) {
+        const uint32_t a = la[l], b = lb[l];
+        contact_properties<VarT>(tab[mat[a] * nm + mat[b]], VarT ? 0.5 * (T[a] + T[b]) : 0.0, bt.beta[l], bt.mu_s[l], bt.mu_r[l]);
       }
       pair_constants_batch<kLanes>(bt);
       contact_force_batch<RM, kLanes>(bt, dt, limit);
