@@ -663,8 +663,10 @@ void DemSystem::compute_forces() {
     ContactBatch<kLanes> bt;
     for (int s0 = 0; s0 < nt; s0 += kLanes) {
       const int nv = std::min(kLanes, nt - s0);
-      // The lanes' indices first, then the loads as one vectorisable loop over the lanes (gathers),
-      // then the per-pair properties, whose table lookup stays scalar.
+      // The lanes' indices first, then the loads as one vectorisable loop over the lanes (AVX-512
+      // gathers), then the per-pair properties, whose table lookup stays scalar. Filled lane by lane,
+      // the batch's arrays were 8 scalar stores read back as one vector load, which the store buffer
+      // cannot forward; this form measured +2.5% (1 thread) and +3.8% (2 threads), docs/performance.md.
       alignas(64) uint32_t la[kLanes], lb[kLanes], lk[kLanes];
       for (int l = 0; l < kLanes; ++l) {
         const uint32_t k = touching[s0 + std::min(l, nv - 1)];  // spare lanes repeat the last contact, unsaved

@@ -98,6 +98,12 @@ def window_spread(entry, from_s):
     return mean_sd([w["outflow_g_s"] for w in entry["windows"] if w["from_s"] >= from_s - 1e-6])
 
 
+def steady_rate(entry):
+    """The steady-rate form the report's Chapter 3 tables read from a long run (scripts/long_run_table.py's
+    JSON): `gransol mass-flow --bin 0.2` (mass_flow_g_per_s, mass_inflow_g_per_s, t_steady_s, ...)."""
+    return entry["mass_flow"]["bin 0.2 s"]
+
+
 def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts=None, period=DEFAULT_PERIOD_S):
     """Markdown lines for Tables 3.9 and 3.10 from the runs taken to steady state
     (scripts/long_run_table.py's JSON; one or more seeds per temperature). The rate of each run is
@@ -110,7 +116,7 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
     thesis_ts: {T in C: the thesis's steady onset t_s, s} (Table 3.10; picked by eye there);
     period: the insertion period (s) whose runs are tabulated (runs at other periods are left out:
     the calibration's, calibration_lines)."""
-    rate = lambda e: e["mass_flow"]["bin 0.2 s"]
+    rate = steady_rate
     by_T = {}
     for k, e in long_runs.items():
         T = case_temperature_C(e["case"])
@@ -169,7 +175,7 @@ def calibration_lines(long_runs, target_g_s=EXPERIMENT_G_S, reference_period=DEF
     period's mean over all its seeds times the mean paired ratio. The period giving target_g_s is
     interpolated linearly between the two periods whose predicted means bracket it; none is given
     when no two do (extrapolating a flow-limited inlet is not safe)."""
-    rate = lambda e: e["mass_flow"]["bin 0.2 s"]
+    rate = steady_rate
     by_P = {}
     for k, e in long_runs.items():
         P = run_period(k, e)
@@ -229,7 +235,7 @@ def period_effect_lines(long_runs, reference_period=DEFAULT_PERIOD_S):
     calibration_lines): the paired outflow ratio P / reference at T and at 23 C, their quotient
     (1 where the period acts alike), and the change against 23 C at each period. Rates as in
     steady_change_lines (`gransol mass-flow --bin 0.2`); none when no such quadruple of runs exists."""
-    rate = lambda e: e["mass_flow"]["bin 0.2 s"]["mass_flow_g_per_s"]
+    rate = lambda e: steady_rate(e)["mass_flow_g_per_s"]
     runs = {}
     for k, e in long_runs.items():
         T, P = case_temperature_C(e["case"]), run_period(k, e)
