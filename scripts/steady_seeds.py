@@ -10,6 +10,9 @@ mass settles only from about 2.5 s). Directories: RUNS/<T>C_P0.03 (seed 1), RUNS
 
 Usage: scripts/steady_seeds.py RUNS [--temperatures 23 800] [--seeds 1 2 3] [--jobs 2] [--period P]
                                [--gransol build/gransol] [--json docs/report/incline_long.json] [--dry-run]
+A run stopped part-way (SIGTERM, a session's end) left its checkpoint in RUNS/<dir>/checkpoints;
+the next call resumes it from there (`gransol run --restart`, bit-exact) instead of refusing the
+directory; its log is appended to. The case checkpoints every 0.5 s of simulated time.
 --period P sets period_s of every repeating insertion region of the case (regions 1-3) to P
 seconds, in directories RUNS/<T>C_P<P>[_s<seed>] (the 23 C calibration of the period; without it
 the case's own period, 0.03 s).
@@ -73,18 +76,27 @@ def completed(d):
         return False
 
 
+def checkpoint(d):
+    """the checkpoint a stopped run left (None if it left none)"""
+    f = os.path.join(d, "checkpoints", "checkpoint.h5")
+    return f if os.path.isfile(f) else None
+
+
 def command(T, seed):
-    return [args.gransol, "run", case_path(T), "--out", run_dir(T, seed),
+    d = run_dir(T, seed)
+    resume = ["--restart", checkpoint(d)] if os.path.exists(d) and checkpoint(d) else []
+    return [args.gransol, "run", case_path(T), "--out", d,
             "--threads", "1", "--set", f"run.duration_s={DURATION_S[T]}", "--set", "contact.outlet_delete_within_steps=100",
-            "--set", f"run.seed={seed}"] + period_sets(T)
+            "--set", f"run.seed={seed}"] + period_sets(T) + resume
 
 
 todo = [(T, s) for T in args.temperatures for s in args.seeds if not completed(run_dir(T, s))]
 for T, s in todo:
-    if os.path.exists(run_dir(T, s)):
-        sys.exit(f"steady_seeds.py: {run_dir(T, s)} exists but holds no completed run; move it away (gransol run "
-                 "refuses to write into it), or resume it with `gransol run --restart` by hand")
-print(f"{len(todo)} run(s) to do: " + (", ".join(f"{T} C seed {s}" for T, s in todo) or "none"))
+    if os.path.exists(run_dir(T, s)) and not checkpoint(run_dir(T, s)):
+        sys.exit(f"steady_seeds.py: {run_dir(T, s)} exists but holds neither a completed run nor a checkpoint to "
+                 "resume from; move it away (gransol run refuses to write into it)")
+print(f"{len(todo)} run(s) to do: " + (", ".join(f"{T} C seed {s}" + (" (resumed)" if checkpoint(run_dir(T, s)) else "")
+                                                 for T, s in todo) or "none"))
 if args.dry_run:
     for T, s in todo:
         print(" ".join(command(T, s)))
@@ -94,7 +106,7 @@ os.makedirs(args.runs, exist_ok=True)
 
 def one(Ts):
     T, s = Ts
-    with open(run_dir(T, s) + ".log", "w") as log:
+    with open(run_dir(T, s) + ".log", "a" if checkpoint(run_dir(T, s)) else "w") as log:
         rc = subprocess.run(command(T, s), stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "OMP_NUM_THREADS": "1"}).returncode
     print(f"{T} C seed {s}: exit {rc} (log {run_dir(T, s)}.log)", flush=True)
     return rc

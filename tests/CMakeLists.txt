@@ -22,6 +22,10 @@ set_tests_properties(plot_script_on_tiny_run PROPERTIES ENVIRONMENT "${GRANSOL_T
 add_test(NAME report_steady_tables_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report_tables.py ${CMAKE_SOURCE_DIR}/scripts)
 set_tests_properties(report_steady_tables_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all report-table checks passed")
+# scripts/steady_seeds.py resumes a stopped run from its checkpoint, leaves a completed one, refuses a directory with neither (--dry-run on a hand-made layout).
+add_test(NAME steady_seeds_resumes_stopped_runs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_steady_seeds.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/steady_seeds_check)
+set_tests_properties(steady_seeds_resumes_stopped_runs PROPERTIES PASS_REGULAR_EXPRESSION "all steady_seeds checks passed")
 # The hopper's transient measures (scripts/hopper_transient.py: fronts, masses, speeds) on two synthetic runs built by hand.
 add_test(NAME hopper_transient_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_hopper_transient.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/hopper_transient_check)
