@@ -9,6 +9,10 @@ TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1
 EXPERIMENT_G_S = 12.7  # Table 3.9: the experiment's mass flow at 23 C, full width, g/s
 EXPERIMENT_BETA0_G = -42.1  # Table 3.9: the experiment's trendline intercept, full width, g
 DEFAULT_PERIOD_S = 0.03  # the insertion period of regions 1-3 in cases/incline_hightemp (docs/cases/incline_hightemp.md)
+# The period the 23 C calibration gives (sessions 18-19: bracketed by 0.036 and 0.04 s, checked at
+# 0.0367 s; docs/cases/incline_hightemp.md, "Session 19"). Every temperature is being rerun at it
+# (scripts/steady_seeds.py --period 0.0365); the cases switch to it once all 5 x 3 runs are in.
+CALIBRATED_PERIOD_S = 0.0365
 
 
 def roi_series(d, x0, x1):
@@ -262,13 +266,25 @@ def period_effect_lines(long_runs, reference_period=DEFAULT_PERIOD_S):
 
 def steady_section(long_runs):
     """The report's lines for the runs taken past 2.5 s: their table, Tables 3.9-3.10 at the
-    default insertion period, and the period's calibration at 23 C where other periods were run.
+    default insertion period and (where its 23 C runs exist) at the calibrated one, and the period's
+    calibration at 23 C where other periods were run.
     scripts/report_thesis.py writes them; scripts/update_steady_section.py rewrites them in place."""
     lines = long_run_lines(long_runs)
     steady = steady_change_lines(long_runs, {T: b1 for T, (b1, _) in TABLE_3_9.items()},
                                  {T: d for T, (_, d) in TABLE_3_10.items()}, {T: ts for T, (ts, _) in TABLE_3_10.items()})
     if steady:
         lines += [""] + steady
+    steady_cal = steady_change_lines(long_runs, {T: b1 for T, (b1, _) in TABLE_3_9.items()},
+                                     {T: d for T, (_, d) in TABLE_3_10.items()}, {T: ts for T, (ts, _) in TABLE_3_10.items()},
+                                     period=CALIBRATED_PERIOD_S)
+    if steady_cal:
+        n = {T: sum(1 for k, e in long_runs.items() if case_temperature_C(e["case"]) == T
+                    and same_period(run_period(k, e), CALIBRATED_PERIOD_S)) for T in TABLE_3_9}
+        todo = [f"{T} C ({3 - n[T]})" for T in sorted(n) if n[T] < 3]
+        lines += ["", f"At the calibrated period, {CALIBRATED_PERIOD_S:g} s (the 23 C calibration below; every temperature "
+                  "rerun at it, 3 seeds each, before the cases switch to it): "
+                  + ("all 5 temperatures have 3 seeds." if not todo else "rerun in progress, seeds still to run: " + ", ".join(todo) + "."), ""]
+        lines += steady_cal
     cal = calibration_lines(long_runs)
     if cal:
         lines += [""] + cal

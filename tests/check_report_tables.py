@@ -99,6 +99,24 @@ check("calibration: none without a second period", rs.calibration_lines(runs, 12
 sec = rs.steady_section(cal)
 heads = [next((i for i, l in enumerate(sec) if l.startswith(h)), -1) for h in ("**Runs taken", "**Tables 3.9", "**The insertion period")]
 check("steady section: long-run table, steady table and calibration, in order", -1 < heads[0] < heads[1] < heads[2])
+check("steady section: no calibrated-period table without its 23 C runs", not any("calibrated period" in l for l in sec))
+# The calibrated period's table: 23 C seeds 1-2 (12.5, 12.9 -> 12.70 +- 0.28) and 800 C seed 1 (2.54: -80.0%);
+# the rest of the 5 x 3 runs are listed as still to run.
+calp = rs.CALIBRATED_PERIOD_S
+cal2 = dict(cal, **{
+    f"/r/23C_P{calp:g}": run("incline_hightemp_quick_23C", 1, 12.5, 2.0, 2.0, 0.0, [(2.0, 12.5)]),
+    f"/r/23C_P{calp:g}_s2": run("incline_hightemp_quick_23C", 2, 12.9, 2.0, 2.0, 0.0, [(2.0, 12.9)]),
+    f"/r/800C_P{calp:g}": run("incline_hightemp_quick_800C", 1, 2.54, 2.5, None, 0.0, [(2.5, 2.54)], t_end=5.0),
+})
+sec2 = rs.steady_section(cal2)
+tabs = [i for i, l in enumerate(sec2) if l.startswith("**Tables 3.9")]
+check("steady section: a second Tables 3.9-3.10 at the calibrated period", len(tabs) == 2 and f"period {calp:g} s" in sec2[tabs[1]])
+rows_p = {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]] for l in sec2[tabs[1]:sec2.index("", tabs[1] + 2)]
+          if l.startswith("| ") and l[2].isdigit()}
+check("calibrated-period table: its runs only", sorted(rows_p) == [23, 800] and rows_p[23][5] == "12.70 +- 0.28 (2)"
+      and rows_p[800][6] == "-80.0%")
+todo = next((l for l in sec2 if "rerun in progress" in l), "")
+check("calibrated-period table: the seeds still to run", todo.endswith("23 C (1), 200 C (3), 400 C (3), 600 C (3), 800 C (2)."))
 
 # The period at other temperatures: 800 C seed 1 at 0.036 s (1.0 g/s) against 0.03 s (2.0): ratio 0.5; 23 C seed 1:
 # 11.4 / 12 = 0.95; quotient 0.5 / 0.95 = 0.5263; changes vs 23 C 2 / 12 - 1 = -83.3% and 1 / 11.4 - 1 = -91.2%.
