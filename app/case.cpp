@@ -298,6 +298,11 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     Section s = top.sub("contact");
     const std::string rm = s.str("rolling", "cdt", {"cdt", "epsd2", "none"});
     c.dem.rolling = rm == "cdt" ? RollingModel::CDT : rm == "epsd2" ? RollingModel::EPSD2 : RollingModel::None;
+    // CDT's torque direction (dem/contact_law.hpp CdtNormalisation): "shear_plane" (the relative
+    // spin's shear-plane part normalised alone) or "liggghts" (normalised by the whole relative
+    // spin, as LIGGGHTS 3.8 rolling_model_cdt.h).
+    const std::string cn = s.str("cdt_normalisation", "shear_plane", {"shear_plane", "liggghts"});
+    c.dem.cdt_normalisation = cn == "liggghts" ? CdtNormalisation::Liggghts : CdtNormalisation::ShearPlane;
     c.dem.skin = s.num_req("skin_m", 0, 1, true);
     c.dem.limit_force = s.flag("limit_force", false);
     c.dem.max_overlap_fraction = s.num("max_overlap_fraction", 0.05, 0, 1, true);

@@ -56,7 +56,7 @@ template <int W>
 
 // Same arithmetic, in the same order, as contact_force<RM>() for each lane l < W.
 template <RollingModel RM, int W>
-[[gnu::always_inline]] inline void contact_force_batch(ContactBatch<W>& b, double dt, bool limit_force) {
+[[gnu::always_inline]] inline void contact_force_batch(ContactBatch<W>& b, double dt, bool limit_force, double cdt_twist_weight = 0.0) {
   constexpr double c5 = 1.8257418583505538;  // 2 sqrt(5/6)
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
@@ -113,12 +113,12 @@ template <RollingModel RM, int W>
     double tix = cx * (-Ri), tiy = cy * (-Ri), tiz = cz * (-Ri);
     double tjx = cx * (-Rj), tjy = cy * (-Rj), tjz = cz * (-Rj);
     if constexpr (RM == RollingModel::CDT) {
-      // Eq. 2.13: tau = mu_r kn delta R* w_rs / |w_rs|
+      // Eq. 2.13: tau = mu_r kn delta R* w_rs / |w_rs|, normalised as contact_law.hpp CdtNormalisation says
       double wrx = b.wix[l] - b.wjx[l], wry = b.wiy[l] - b.wjy[l], wrz = b.wiz[l] - b.wjz[l];
       const double wn = wrx * nx + wry * ny + wrz * nz;
       wrx -= nx * wn; wry -= ny * wn; wrz -= nz * wn;
       const double wm2 = wrx * wrx + wry * wry + wrz * wrz;
-      const double c = wm2 > 0 ? b.mu_r[l] * Fn_el * b.R_eff[l] / std::sqrt(wm2 > 0 ? wm2 : 1.0) : 0.0;
+      const double c = wm2 > 0 ? b.mu_r[l] * Fn_el * b.R_eff[l] / std::sqrt(wm2 > 0 ? wm2 + cdt_twist_weight * (wn * wn) : 1.0) : 0.0;
       tix -= wrx * c; tiy -= wry * c; tiz -= wrz * c;
       tjx += wrx * c; tjy += wry * c; tjz += wrz * c;
     } else if constexpr (RM == RollingModel::EPSD2) {

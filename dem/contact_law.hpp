@@ -98,12 +98,26 @@ inline ContactConstants contact_constants(double E_eff, double G_eff, double R_e
   return {E_eff, G_eff, R_eff, std::sqrt(2.0 * E_eff * m_eff), std::sqrt(8.0 * G_eff * m_eff)};
 }
 
+// How the CDT torque of Eq. 2.13 takes its direction. The thesis writes w_rs/|w_rs| with w_rs "the
+// relative angular velocity" and does not say whether the twist about the contact normal counts:
+// - ShearPlane: w_rs = (w_i - w_j) with its normal part removed, then normalised, so
+//   |tau| = mu_r kn delta R* whenever the partners roll relative to each other;
+// - Liggghts: LIGGGHTS 3.8 (src/rolling_model_cdt.h, which the thesis ran) normalises the whole
+//   w_i - w_j and removes the normal part of the torque after, so |tau| = mu_r kn delta R* |w_t|/|w|,
+//   less than ShearPlane's by the factor |w_t|/|w| (the rolling part of the relative spin) when the
+//   partners also twist about the normal. A pure roll (w along the shear plane) gives the same torque.
+// Both are one formula: tau = mu_r kn delta R* w_t / sqrt(|w_t|^2 + twist_weight (w.n)^2), with
+// twist_weight 0 (ShearPlane) or 1 (Liggghts), so the batch needs no branch for it.
+enum class CdtNormalisation { ShearPlane, Liggghts };
+inline double cdt_twist_weight(CdtNormalisation c) { return c == CdtNormalisation::Liggghts ? 1.0 : 0.0; }
+
 struct ContactParams {
   ContactConstants k;                 // per-pair constants
   double beta, mu_s, mu_r;            // -, -, -
   double dt;                          // s
   bool limit_force;                   // clamp attractive normal force to zero (LIGGGHTS limitForce)
   double f_cohesion = 0;              // N, constant attraction while overlapping (cohesion_force())
+  double cdt_twist_weight = 0;        // -, 0 or 1: CdtNormalisation (ShearPlane, Liggghts)
 };
 struct ContactResult {
   Vec3 force_i;     // force on i (N); on j it is -force_i
@@ -169,13 +183,14 @@ template <RollingModel RM>
   r.torque_j = nxFt * (-g.R_j);
 
   if constexpr (RM == RollingModel::CDT) {
-    // Thesis Eq. 2.13: tau = mu_r kn delta R* w_rs / |w_rs|, w_rs the relative angular velocity
-    // projected into the shear plane; opposes the relative rolling.
+    // Thesis Eq. 2.13: tau = mu_r kn delta R* w_rs / |w_rs|, opposing the relative rolling; w_rs
+    // the relative angular velocity's shear-plane part, normalised as CdtNormalisation says.
     Vec3 wr = g.omega_i - g.omega_j;
-    wr -= g.n * dot(wr, g.n);
+    const double wn = dot(wr, g.n);
+    wr -= g.n * wn;
     const double wm2 = norm2(wr);
     if (wm2 > 0) {
-      const Vec3 t = wr * (p.mu_r * r.Fn_elastic * p.k.R_eff / std::sqrt(wm2));
+      const Vec3 t = wr * (p.mu_r * r.Fn_elastic * p.k.R_eff / std::sqrt(wm2 + p.cdt_twist_weight * (wn * wn)));
       r.torque_i -= t;
       r.torque_j += t;
     }

@@ -599,6 +599,7 @@ void DemSystem::compute_forces() {
   const int nm = n_mat_;
   const double dt = settings.dt;
   const bool limit = settings.limit_force;
+  const double cdt_tw = cdt_twist_weight(settings.cdt_normalisation);
   Vec3* __restrict shear = pair_shear_.data();
   Vec3* __restrict roll = pair_roll_.data();
   PairOut* __restrict po = pair_out_.data();
@@ -692,7 +693,7 @@ void DemSystem::compute_forces() {
         contact_properties<VarT>(tab[mat[a] * nm + mat[b]], VarT ? 0.5 * (T[a] + T[b]) : 0.0, bt.beta[l], bt.mu_s[l], bt.mu_r[l]);
       }
       pair_constants_batch<kLanes>(bt);
-      contact_force_batch<RM, kLanes>(bt, dt, limit);
+      contact_force_batch<RM, kLanes>(bt, dt, limit, cdt_tw);
       for (int l = 0; l < nv; ++l) {
         const uint32_t k = touching[s0 + l];
         po[k] = PairOut{{bt.Fx[l], bt.Fy[l], bt.Fz[l]}, {{bt.Tix[l], bt.Tiy[l], bt.Tiz[l]}, {bt.Tjx[l], bt.Tjy[l], bt.Tjz[l]}}};
@@ -814,6 +815,7 @@ void DemSystem::compute_forces() {
                                  cp.mu_r);
         cp.dt = dt;
         cp.limit_force = limit;
+        cp.cdt_twist_weight = cdt_tw;
         cp.f_cohesion = coh * m[i];
         const ContactResult res = contact_force<RM>(g, cp, wall_shear_[c], wall_roll_[c]);
         f += res.force_i;

@@ -182,7 +182,7 @@ TEST_CASE("a floor of 120 narrow strips: the sphere's one face contact is found 
 
 namespace {
 template <RollingModel RM>
-void batch_matches_scalar(uint64_t seed) {
+void batch_matches_scalar(uint64_t seed, double cdt_twist_weight = 0.0) {
   // Random contacts of the bench's kind (particle-particle and particle-wall, R 0.14-0.31 mm,
   // overlaps up to 1% of R, speeds 0-1 m/s, spins 0-1e3 rad/s) with random history, a share of
   // them far past the Coulomb or rolling cap, some with no history and some with mu_s = 0.
@@ -220,6 +220,7 @@ void batch_matches_scalar(uint64_t seed) {
       cp[l].dt = 5e-7;
       cp[l].limit_force = false;
       cp[l].f_cohesion = P(rng) < 0.2 ? 1e-6 * P(rng) : 0.0;
+      cp[l].cdt_twist_weight = cdt_twist_weight;
       const double sscale = P(rng) < 0.2 ? 0.0 : std::pow(10.0, -9 + 4 * P(rng));  // none, small or far past the cap
       sh[l] = Vec3{U(rng), U(rng), U(rng)} * sscale;
       ro[l] = Vec3{U(rng), U(rng), U(rng)} * (P(rng) < 0.3 ? 0.0 : std::pow(10.0, -12 + 4 * P(rng)));
@@ -232,7 +233,7 @@ void batch_matches_scalar(uint64_t seed) {
       b.sx[l] = sh[l].x; b.sy[l] = sh[l].y; b.sz[l] = sh[l].z;
       b.mx[l] = ro[l].x; b.my[l] = ro[l].y; b.mz[l] = ro[l].z;
     }
-    contact_force_batch<RM, W>(b, 5e-7, false);
+    contact_force_batch<RM, W>(b, 5e-7, false, cdt_twist_weight);
     for (int l = 0; l < W; ++l) {
       const ContactResult r = contact_force<RM>(g[l], cp[l], sh[l], ro[l]);
       const Vec3 Ft = r.force_i - g[l].n * dot(r.force_i, g[l].n);  // tangential part
@@ -257,8 +258,55 @@ void batch_matches_scalar(uint64_t seed) {
 
 TEST_CASE("the vectorised contact batch equals the scalar contact law on random contacts", "[analytic][collision]") {
   SECTION("CDT") { batch_matches_scalar<RollingModel::CDT>(11); }
+  SECTION("CDT, LIGGGHTS normalisation") { batch_matches_scalar<RollingModel::CDT>(14, cdt_twist_weight(CdtNormalisation::Liggghts)); }
   SECTION("EPSD2") { batch_matches_scalar<RollingModel::EPSD2>(12); }
   SECTION("none") { batch_matches_scalar<RollingModel::None>(13); }
+}
+
+TEST_CASE("CDT torque: shear-plane and LIGGGHTS normalisations of Eq. 2.13, worked by hand", "[analytic][collision]") {
+  // Contact normal n = +z, partner j still, particle i spinning w_i = (w_t, 0, w_n): a roll about x
+  // plus a twist about the normal. Eq. 2.13 with the shear-plane normalisation gives
+  // |tau| = mu_r kn delta R* = mu_r Fn_el R* whatever the twist; LIGGGHTS 3.8's rolling_model_cdt.h
+  // normalises the whole w_i - w_j and then drops the torque's normal part, giving
+  // mu_r Fn_el R* w_t / sqrt(w_t^2 + w_n^2): 3/5 of it for (w_t, w_n) = (3, 4) rad/s. Both point
+  // along -x on i (opposing the roll) and +x on j. A pure roll (w_n = 0) gives the same torque.
+  const double R = 2e-4, delta = 1e-6, mu_r = 0.3;
+  ContactGeometry g;
+  g.n = {0, 0, 1};
+  g.delta = delta;
+  g.v_rel = {};
+  g.omega_j = {};
+  g.R_i = R; g.R_j = R;
+  ContactParams cp;
+  cp.k = contact_constants(1e8, 4e7, 0.5 * R, 1e-7);
+  cp.beta = restitution_beta(0.5);
+  cp.mu_s = 0.5; cp.mu_r = mu_r; cp.dt = 1e-7; cp.limit_force = false;
+  const double Fn_el = 4.0 / 3.0 * 1e8 * std::sqrt(0.5 * R * delta) * delta;  // Hertz kn delta
+  auto torque = [&](Vec3 w, CdtNormalisation c) {
+    g.omega_i = w;
+    cp.cdt_twist_weight = cdt_twist_weight(c);
+    Vec3 sh{}, ro{};
+    const ContactResult r = contact_force<RollingModel::CDT>(g, cp, sh, ro);
+    CHECK(r.Fn_elastic == Approx(Fn_el).epsilon(1e-12));
+    // The spin also slides the contact point, so there is a tangential force Ft, whose torques
+    // -R n x Ft (contact_force) are taken off to leave the rolling torques.
+    const Vec3 Ft = r.force_i - g.n * dot(r.force_i, g.n);
+    const Vec3 nxFt = cross(g.n, Ft);
+    return std::pair{r.torque_i + nxFt * g.R_i, r.torque_j + nxFt * g.R_j};
+  };
+  const double full = mu_r * Fn_el * 0.5 * R;
+  auto [ti_s, tj_s] = torque({3, 0, 4}, CdtNormalisation::ShearPlane);
+  CHECK(ti_s.x == Approx(-full).epsilon(1e-12));
+  CHECK(tj_s.x == Approx(full).epsilon(1e-12));
+  CHECK(std::fabs(ti_s.y) + std::fabs(ti_s.z) <= 1e-15 * full);
+  auto [ti_l, tj_l] = torque({3, 0, 4}, CdtNormalisation::Liggghts);
+  CHECK(ti_l.x == Approx(-0.6 * full).epsilon(1e-12));
+  CHECK(tj_l.x == Approx(0.6 * full).epsilon(1e-12));
+  CHECK(std::fabs(ti_l.y) + std::fabs(ti_l.z) <= 1e-15 * full);
+  auto [ti_r, tj_r] = torque({3, 0, 0}, CdtNormalisation::Liggghts);  // pure roll: the two agree
+  CHECK(ti_r.x == Approx(-full).epsilon(1e-12));
+  auto [ti_t, tj_t] = torque({0, 0, 4}, CdtNormalisation::Liggghts);  // pure twist: no rolling torque
+  CHECK(norm2(ti_t) == 0.0);
 }
 
 TEST_CASE("the batch's pair constants equal Eq. 3.2, 3.3 and 2.14 from the scalar functions", "[analytic][collision]") {
