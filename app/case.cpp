@@ -303,6 +303,10 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     // spin, as LIGGGHTS 3.8 rolling_model_cdt.h).
     const std::string cn = s.str("cdt_normalisation", "shear_plane", {"shear_plane", "liggghts"});
     c.dem.cdt_normalisation = cn == "liggghts" ? CdtNormalisation::Liggghts : CdtNormalisation::ShearPlane;
+    // EPSD2's rolling stiffness (dem/contact_law.hpp Epsd2Stiffness): "ai" (2.25 kn mu_r^2 R*^2) or
+    // "tangential" (kt R*^2, as LIGGGHTS 3.8 rolling_model_epsd2.h).
+    const std::string es = s.str("epsd2_stiffness", "ai", {"ai", "tangential"});
+    c.dem.epsd2_stiffness = es == "tangential" ? Epsd2Stiffness::Tangential : Epsd2Stiffness::Ai;
     c.dem.skin = s.num_req("skin_m", 0, 1, true);
     c.dem.limit_force = s.flag("limit_force", false);
     c.dem.max_overlap_fraction = s.num("max_overlap_fraction", 0.05, 0, 1, true);

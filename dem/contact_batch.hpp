@@ -56,7 +56,8 @@ template <int W>
 
 // Same arithmetic, in the same order, as contact_force<RM>() for each lane l < W.
 template <RollingModel RM, int W>
-[[gnu::always_inline]] inline void contact_force_batch(ContactBatch<W>& b, double dt, bool limit_force, double cdt_twist_weight = 0.0) {
+[[gnu::always_inline]] inline void contact_force_batch(ContactBatch<W>& b, double dt, bool limit_force, double cdt_twist_weight = 0.0,
+                                double epsd2_tangential_weight = 0.0) {
   constexpr double c5 = 1.8257418583505538;  // 2 sqrt(5/6)
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
@@ -129,7 +130,8 @@ template <RollingModel RM, int W>
       double mx = b.mx[l], my = b.my[l], mz = b.mz[l];
       const double mn = mx * nx + my * ny + mz * nz;
       mx -= nx * mn; my -= ny * mn; mz -= nz * mn;
-      const double kr = 2.25 * kn * b.mu_r[l] * b.mu_r[l] * b.R_eff[l] * b.R_eff[l];
+      const double kr = epsd2_tangential_weight * (kt * b.R_eff[l] * b.R_eff[l])
+                        + (1.0 - epsd2_tangential_weight) * (2.25 * kn * b.mu_r[l] * b.mu_r[l] * b.R_eff[l] * b.R_eff[l]);
       mx -= wrx * (kr * dt); my -= wry * (kr * dt); mz -= wrz * (kr * dt);
       const double Mmax = b.mu_r[l] * b.R_eff[l] * std::fabs(Fn);
       const double M2 = mx * mx + my * my + mz * mz;

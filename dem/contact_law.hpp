@@ -111,6 +111,20 @@ inline ContactConstants contact_constants(double E_eff, double G_eff, double R_e
 enum class CdtNormalisation { ShearPlane, Liggghts };
 inline double cdt_twist_weight(CdtNormalisation c) { return c == CdtNormalisation::Liggghts ? 1.0 : 0.0; }
 
+// The EPSD2 spring's rolling stiffness k_r (N m/rad). Eq. 2.15 prints "k_t R_e", which is a force,
+// not a torque stiffness:
+// - Ai: k_r = 2.25 kn mu_r^2 R*^2 (Ai et al., Powder Technol. 206 (2011) 269), which is LIGGGHTS
+//   3.8's *epsd* model (src/rolling_model_epsd.h, with its dashpot) and gransol's EPSD2 until
+//   session 20, when docs/contact_models.md said wrongly that LIGGGHTS's epsd2 used it;
+// - Tangential: k_r = kt R*^2, what LIGGGHTS 3.8's *epsd2* computes (src/rolling_model_epsd2.h,
+//   "const double kr = cdata.kt*reff*reff", no dashpot): Eq. 2.15 with the square of R_e it drops.
+// With kt = 8 G* a and kn = 4/3 E* a (a = sqrt(R* delta)) their ratio is 8 G*/(3 E* mu_r^2): 4.1
+// for Carbobead CP on itself at 23 C (nu 0.258 so G*/E* = 0.213, mu_r 0.371; Eq. 3.2-3.3), so
+// Tangential reaches the cap mu_r R* Fn after a relative rotation 4.1 times smaller. One formula, k_r = w kt R*^2 + (1 - w) 2.25 kn mu_r^2 R*^2
+// with w = 0 (Ai) or 1 (Tangential), so the batch needs no branch for it.
+enum class Epsd2Stiffness { Ai, Tangential };
+inline double epsd2_tangential_weight(Epsd2Stiffness s) { return s == Epsd2Stiffness::Tangential ? 1.0 : 0.0; }
+
 struct ContactParams {
   ContactConstants k;                 // per-pair constants
   double beta, mu_s, mu_r;            // -, -, -
@@ -118,6 +132,7 @@ struct ContactParams {
   bool limit_force;                   // clamp attractive normal force to zero (LIGGGHTS limitForce)
   double f_cohesion = 0;              // N, constant attraction while overlapping (cohesion_force())
   double cdt_twist_weight = 0;        // -, 0 or 1: CdtNormalisation (ShearPlane, Liggghts)
+  double epsd2_tangential_weight = 0; // -, 0 or 1: Epsd2Stiffness (Ai, Tangential)
 };
 struct ContactResult {
   Vec3 force_i;     // force on i (N); on j it is -force_i
@@ -202,7 +217,8 @@ template <RollingModel RM>
     Vec3 wr = g.omega_i - g.omega_j;
     wr -= g.n * dot(wr, g.n);
     roll_torque -= g.n * dot(roll_torque, g.n);
-    const double kr = 2.25 * c.kn * p.mu_r * p.mu_r * p.k.R_eff * p.k.R_eff;
+    const double w = p.epsd2_tangential_weight;
+    const double kr = w * (c.kt * p.k.R_eff * p.k.R_eff) + (1.0 - w) * (2.25 * c.kn * p.mu_r * p.mu_r * p.k.R_eff * p.k.R_eff);
     roll_torque -= wr * (kr * p.dt);
     const double Mmax = p.mu_r * p.k.R_eff * std::fabs(Fn);
     const double M2 = norm2(roll_torque);

@@ -600,6 +600,7 @@ void DemSystem::compute_forces() {
   const double dt = settings.dt;
   const bool limit = settings.limit_force;
   const double cdt_tw = cdt_twist_weight(settings.cdt_normalisation);
+  const double epsd2_tw = epsd2_tangential_weight(settings.epsd2_stiffness);
   Vec3* __restrict shear = pair_shear_.data();
   Vec3* __restrict roll = pair_roll_.data();
   PairOut* __restrict po = pair_out_.data();
@@ -693,7 +694,7 @@ void DemSystem::compute_forces() {
         contact_properties<VarT>(tab[mat[a] * nm + mat[b]], VarT ? 0.5 * (T[a] + T[b]) : 0.0, bt.beta[l], bt.mu_s[l], bt.mu_r[l]);
       }
       pair_constants_batch<kLanes>(bt);
-      contact_force_batch<RM, kLanes>(bt, dt, limit, cdt_tw);
+      contact_force_batch<RM, kLanes>(bt, dt, limit, cdt_tw, epsd2_tw);
       for (int l = 0; l < nv; ++l) {
         const uint32_t k = touching[s0 + l];
         po[k] = PairOut{{bt.Fx[l], bt.Fy[l], bt.Fz[l]}, {{bt.Tix[l], bt.Tiy[l], bt.Tiz[l]}, {bt.Tjx[l], bt.Tjy[l], bt.Tjz[l]}}};
@@ -816,6 +817,7 @@ void DemSystem::compute_forces() {
         cp.dt = dt;
         cp.limit_force = limit;
         cp.cdt_twist_weight = cdt_tw;
+        cp.epsd2_tangential_weight = epsd2_tw;
         cp.f_cohesion = coh * m[i];
         const ContactResult res = contact_force<RM>(g, cp, wall_shear_[c], wall_roll_[c]);
         f += res.force_i;

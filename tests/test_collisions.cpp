@@ -182,7 +182,7 @@ TEST_CASE("a floor of 120 narrow strips: the sphere's one face contact is found 
 
 namespace {
 template <RollingModel RM>
-void batch_matches_scalar(uint64_t seed, double cdt_twist_weight = 0.0) {
+void batch_matches_scalar(uint64_t seed, double cdt_twist_weight = 0.0, double epsd2_tangential_weight = 0.0) {
   // Random contacts of the bench's kind (particle-particle and particle-wall, R 0.14-0.31 mm,
   // overlaps up to 1% of R, speeds 0-1 m/s, spins 0-1e3 rad/s) with random history, a share of
   // them far past the Coulomb or rolling cap, some with no history and some with mu_s = 0.
@@ -221,6 +221,7 @@ void batch_matches_scalar(uint64_t seed, double cdt_twist_weight = 0.0) {
       cp[l].limit_force = false;
       cp[l].f_cohesion = P(rng) < 0.2 ? 1e-6 * P(rng) : 0.0;
       cp[l].cdt_twist_weight = cdt_twist_weight;
+      cp[l].epsd2_tangential_weight = epsd2_tangential_weight;
       const double sscale = P(rng) < 0.2 ? 0.0 : std::pow(10.0, -9 + 4 * P(rng));  // none, small or far past the cap
       sh[l] = Vec3{U(rng), U(rng), U(rng)} * sscale;
       ro[l] = Vec3{U(rng), U(rng), U(rng)} * (P(rng) < 0.3 ? 0.0 : std::pow(10.0, -12 + 4 * P(rng)));
@@ -233,7 +234,7 @@ void batch_matches_scalar(uint64_t seed, double cdt_twist_weight = 0.0) {
       b.sx[l] = sh[l].x; b.sy[l] = sh[l].y; b.sz[l] = sh[l].z;
       b.mx[l] = ro[l].x; b.my[l] = ro[l].y; b.mz[l] = ro[l].z;
     }
-    contact_force_batch<RM, W>(b, 5e-7, false, cdt_twist_weight);
+    contact_force_batch<RM, W>(b, 5e-7, false, cdt_twist_weight, epsd2_tangential_weight);
     for (int l = 0; l < W; ++l) {
       const ContactResult r = contact_force<RM>(g[l], cp[l], sh[l], ro[l]);
       const Vec3 Ft = r.force_i - g[l].n * dot(r.force_i, g[l].n);  // tangential part
@@ -260,6 +261,7 @@ TEST_CASE("the vectorised contact batch equals the scalar contact law on random 
   SECTION("CDT") { batch_matches_scalar<RollingModel::CDT>(11); }
   SECTION("CDT, LIGGGHTS normalisation") { batch_matches_scalar<RollingModel::CDT>(14, cdt_twist_weight(CdtNormalisation::Liggghts)); }
   SECTION("EPSD2") { batch_matches_scalar<RollingModel::EPSD2>(12); }
+  SECTION("EPSD2, tangential stiffness") { batch_matches_scalar<RollingModel::EPSD2>(15, 0.0, epsd2_tangential_weight(Epsd2Stiffness::Tangential)); }
   SECTION("none") { batch_matches_scalar<RollingModel::None>(13); }
 }
 
@@ -307,6 +309,36 @@ TEST_CASE("CDT torque: shear-plane and LIGGGHTS normalisations of Eq. 2.13, work
   CHECK(ti_r.x == Approx(-full).epsilon(1e-12));
   auto [ti_t, tj_t] = torque({0, 0, 4}, CdtNormalisation::Liggghts);  // pure twist: no rolling torque
   CHECK(norm2(ti_t) == 0.0);
+}
+
+TEST_CASE("EPSD2 spring: Ai's and LIGGGHTS epsd2's rolling stiffness (Eq. 2.15), worked by hand", "[analytic][collision]") {
+  // One step of a contact below the cap, from no history: the torque is -k_r w_t dt on i, with
+  // k_r = 2.25 kn mu_r^2 R*^2 (Ai) or kt R*^2 (Tangential), kn = 4/3 E* a, kt = 8 G* a, a = sqrt(R* delta).
+  // Normal n = +z, w_i = (w, 0, 0) rad/s, partner still; small enough that neither form reaches the cap.
+  const double R = 2e-4, delta = 1e-6, mu_r = 0.3, E = 1e8, G = 4e7, dt = 1e-7, w = 1e-3;
+  ContactGeometry g;
+  g.n = {0, 0, 1};
+  g.delta = delta;
+  g.v_rel = {};
+  g.omega_i = {w, 0, 0};
+  g.omega_j = {};
+  g.R_i = R; g.R_j = R;
+  ContactParams cp;
+  const double Re = 0.5 * R, a = std::sqrt(Re * delta);
+  cp.k = contact_constants(E, G, Re, 1e-7);
+  cp.beta = restitution_beta(0.5);
+  cp.mu_s = 0.5; cp.mu_r = mu_r; cp.dt = dt; cp.limit_force = false;
+  auto spring = [&](Epsd2Stiffness s) {
+    cp.epsd2_tangential_weight = epsd2_tangential_weight(s);
+    Vec3 sh{}, ro{};
+    contact_force<RollingModel::EPSD2>(g, cp, sh, ro);
+    return ro;  // the spring torque's history: the rolling torque on i
+  };
+  const double kr_ai = 2.25 * (4.0 / 3.0 * E * a) * mu_r * mu_r * Re * Re, kr_t = 8.0 * G * a * Re * Re;
+  CHECK(spring(Epsd2Stiffness::Ai).x == Approx(-kr_ai * w * dt).epsilon(1e-12));
+  CHECK(spring(Epsd2Stiffness::Tangential).x == Approx(-kr_t * w * dt).epsilon(1e-12));
+  CHECK(kr_t * w * dt < mu_r * Re * (4.0 / 3.0 * E * a * delta) * 0.5);  // below the cap, as assumed
+  CHECK(kr_t / kr_ai == Approx(8.0 * G / (3.0 * E * mu_r * mu_r)).epsilon(1e-12));  // the ratio in contact_law.hpp
 }
 
 TEST_CASE("the batch's pair constants equal Eq. 3.2, 3.3 and 2.14 from the scalar functions", "[analytic][collision]") {
