@@ -298,14 +298,15 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     Section s = top.sub("contact");
     const std::string rm = s.str("rolling", "cdt", {"cdt", "epsd2", "none"});
     c.dem.rolling = rm == "cdt" ? RollingModel::CDT : rm == "epsd2" ? RollingModel::EPSD2 : RollingModel::None;
-    // CDT's torque direction (dem/contact_law.hpp CdtNormalisation): "shear_plane" (the relative
-    // spin's shear-plane part normalised alone) or "liggghts" (normalised by the whole relative
-    // spin, as LIGGGHTS 3.8 rolling_model_cdt.h).
-    const std::string cn = s.str("cdt_normalisation", "shear_plane", {"shear_plane", "liggghts"});
+    // CDT's torque direction (dem/contact_law.hpp CdtNormalisation): "liggghts" (normalised by the
+    // whole relative spin, as LIGGGHTS 3.8 rolling_model_cdt.h; the default since session 20) or
+    // "shear_plane" (the relative spin's shear-plane part normalised alone; the default before).
+    const std::string cn = s.str("cdt_normalisation", "liggghts", {"shear_plane", "liggghts"});
     c.dem.cdt_normalisation = cn == "liggghts" ? CdtNormalisation::Liggghts : CdtNormalisation::ShearPlane;
-    // EPSD2's rolling stiffness (dem/contact_law.hpp Epsd2Stiffness): "ai" (2.25 kn mu_r^2 R*^2) or
-    // "tangential" (kt R*^2, as LIGGGHTS 3.8 rolling_model_epsd2.h).
-    const std::string es = s.str("epsd2_stiffness", "ai", {"ai", "tangential"});
+    // EPSD2's rolling stiffness (dem/contact_law.hpp Epsd2Stiffness): "tangential" (kt R*^2, as
+    // LIGGGHTS 3.8 rolling_model_epsd2.h; the default since session 20) or "ai" (2.25 kn mu_r^2
+    // R*^2; the default before).
+    const std::string es = s.str("epsd2_stiffness", "tangential", {"ai", "tangential"});
     c.dem.epsd2_stiffness = es == "tangential" ? Epsd2Stiffness::Tangential : Epsd2Stiffness::Ai;
     c.dem.skin = s.num_req("skin_m", 0, 1, true);
     c.dem.limit_force = s.flag("limit_force", false);

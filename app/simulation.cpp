@@ -212,7 +212,11 @@ std::string Simulation::metadata_json() const {
   m << "{\"case_file\": \"" << json_escape(case_.file) << "\", \"seed\": " << case_.run.seed << ", \"threads\": " << threads_
     << ", \"git_revision\": \"" << git_revision() << "\", \"libraries\": \"" << json_escape(library_versions())
     << "\", \"start_time\": \"" << start_time_ << "\", \"end_time\": \"" << iso_now() << "\", \"case_text\": \""
-    << json_escape(case_.text) << "\"}";
+    << json_escape(case_.text) << "\""
+    // The rolling-friction forms as resolved (defaults included; docs/contact_models.md): runs before
+    // session 20 had no such key and used "shear_plane" and "ai".
+    << ", \"cdt_normalisation\": \"" << (case_.dem.cdt_normalisation == CdtNormalisation::Liggghts ? "liggghts" : "shear_plane")
+    << "\", \"epsd2_stiffness\": \"" << (case_.dem.epsd2_stiffness == Epsd2Stiffness::Tangential ? "tangential" : "ai") << "\"}";
   return m.str();
 }
 

@@ -38,8 +38,10 @@ struct DemSettings {
   double skin = 1e-4;        // m, Verlet skin s of Eq. 3.10
   Vec3 gravity{0, 0, -9.81}; // m/s^2
   RollingModel rolling = RollingModel::CDT;
-  CdtNormalisation cdt_normalisation = CdtNormalisation::ShearPlane;  // contact_law.hpp: CDT's torque direction
-  Epsd2Stiffness epsd2_stiffness = Epsd2Stiffness::Ai;                // contact_law.hpp: EPSD2's rolling stiffness
+  // The rolling-friction forms of LIGGGHTS 3.8, which the thesis ran (contact_law.hpp; the other
+  // forms were gransol's defaults until session 20: docs/contact_models.md).
+  CdtNormalisation cdt_normalisation = CdtNormalisation::Liggghts;  // contact_law.hpp: CDT's torque direction
+  Epsd2Stiffness epsd2_stiffness = Epsd2Stiffness::Tangential;      // contact_law.hpp: EPSD2's rolling stiffness
   std::array<bool, 3> periodic{false, false, false};
   Vec3 box_lo{-1, -1, -1}, box_hi{1, 1, 1};  // m: periodic box; in other directions the domain, outside which particles are an error
   bool limit_force = false;  // clamp attractive Hertz normal force (LIGGGHTS default: off)

@@ -8,7 +8,7 @@ Usage: scripts/long_run_table.py [--gransol build/gransol] [--json OUT.json] [--
 (--until T adds the rates over the second half of 0-T s with no steady test, the window of the
 2.5 s seed runs of sessions 5-7, so that longer runs compare on it)
 """
-import argparse, json, os, subprocess, tomllib
+import argparse, json, os, re, subprocess, tomllib
 import numpy as np
 
 ap = argparse.ArgumentParser()
@@ -21,6 +21,16 @@ ap.add_argument("--until", type=float, help="also the rates over the second half
                 "(`gransol mass-flow --until UNTIL --band 0`), the window of the 2.5 s seed runs")
 args = ap.parse_args()
 
+
+
+def rolling_form(meta, key, before):
+    """A run's rolling-friction form (docs/contact_models.md): as its summary records it (binaries from
+    session 20 on), else as its case text sets it (a --set on an earlier binary), else `before`, the
+    form every binary used until session 20."""
+    if key in meta:
+        return meta[key]
+    m = re.search(key + r'\s*=\s*"([a-z_]+)"', meta.get("case_text", ""))
+    return m.group(1) if m else before
 
 
 def insertion_period(d):
@@ -57,7 +67,9 @@ for d in args.dirs:
                                               capture_output=True, text=True).stdout)
     out[d] = {"case": summ["case"], "t_end_s": summ["observables"]["t_end_s"], "wall_s": summ["timing_s"]["total"],
               "git_revision": summ["metadata"]["git_revision"], "seed": summ["metadata"].get("seed"),
-              "insertion_period_s": insertion_period(d), "windows": rows, "mass_flow": mf}
+              "insertion_period_s": insertion_period(d), "windows": rows, "mass_flow": mf,
+              "cdt_normalisation": rolling_form(summ["metadata"], "cdt_normalisation", "shear_plane"),
+              "epsd2_stiffness": rolling_form(summ["metadata"], "epsd2_stiffness", "ai")}
     print(f"\n{d} ({summ['case']}, to {summ['observables']['t_end_s']:.2f} s, {summ['timing_s']['total'] / 60:.1f} min on "
           f"{summ['metadata']['threads']} thread(s), binary {summ['metadata']['git_revision']})\n")
     print("| window, s | inflow, g/s | outflow, g/s | held on the strip, g | particles at its end |")

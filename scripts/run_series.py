@@ -9,10 +9,23 @@ TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1
 EXPERIMENT_G_S = 12.7  # Table 3.9: the experiment's mass flow at 23 C, full width, g/s
 EXPERIMENT_BETA0_G = -42.1  # Table 3.9: the experiment's trendline intercept, full width, g
 DEFAULT_PERIOD_S = 0.03  # the insertion period of regions 1-3 in cases/incline_hightemp (docs/cases/incline_hightemp.md)
-# The period the 23 C calibration gives (sessions 18-19: bracketed by 0.036 and 0.04 s, checked at
-# 0.0367 s; docs/cases/incline_hightemp.md, "Session 19"). Every temperature is being rerun at it
-# (scripts/steady_seeds.py --period 0.0365); the cases switch to it once all 5 x 3 runs are in.
-CALIBRATED_PERIOD_S = 0.0365
+# The period the 23 C calibration gives, per form of CDT's torque (docs/contact_models.md): with the
+# shear-plane form (gransol's until session 20), 0.0365 s (sessions 18-19: bracketed by 0.036 and
+# 0.04 s, checked at 0.0367 s; docs/cases/incline_hightemp.md, "Session 19"). With LIGGGHTS's form,
+# the default since session 20, the 23 C flow is faster and the calibration is being redone (None:
+# not known yet). The cases switch once every temperature has 3 seeds at the period.
+CALIBRATED_PERIOD_S = {"shear_plane": 0.0365, "liggghts": None}
+CDT_FORMS = ("shear_plane", "liggghts")  # the report's order
+
+
+def run_cdt_form(entry):
+    """The CDT torque form of a run in scripts/long_run_table.py's JSON (docs/contact_models.md); runs
+    recorded before session 20 carry none and used the shear-plane form."""
+    return entry.get("cdt_normalisation", "shear_plane")
+
+
+def runs_of_form(long_runs, form):
+    return {k: e for k, e in long_runs.items() if run_cdt_form(e) == form}
 
 
 def roi_series(d, x0, x1):
@@ -61,14 +74,15 @@ def long_run_lines(long_runs):
     """Markdown lines for the Chapter 3 runs taken past 2.5 s (scripts/long_run_table.py's JSON)."""
     lines = ["**Runs taken past 2.5 s** (outlet removal batched within 100 steps; scripts/long_run_table.py, "
              "docs/cases/incline_hightemp.md \"Session 10\" onwards):", "",
-             "| case | insertion period, s | seed | run ends, s | mass flow, g/s (0.04 s bins: from t_s, else the second half) | inflow, g/s | t_s, 0.04 s bins | t_s, 0.2 s bins |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for k, e in sorted(long_runs.items(), key=lambda ke: (case_temperature_C(ke[1]["case"]) or 0, run_period(*ke) or 0, run_seed(*ke))):
+             "| case | insertion period, s | seed | CDT torque form | run ends, s | mass flow, g/s (0.04 s bins: from t_s, else the second half) | inflow, g/s | t_s, 0.04 s bins | t_s, 0.2 s bins |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for k, e in sorted(long_runs.items(), key=lambda ke: (CDT_FORMS.index(run_cdt_form(ke[1])), case_temperature_C(ke[1]["case"]) or 0,
+                                                          run_period(*ke) or 0, run_seed(*ke))):
         a, b = e["mass_flow"]["bin 0.04 s"], e["mass_flow"]["bin 0.2 s"]
         ts = lambda m: f"{m['t_steady_s']:.2f}" if m.get("t_steady_s") is not None else "not steady"
         per = run_period(k, e)
-        lines.append(f"| {e['case']} | {'-' if per is None else f'{per:g}'} | {run_seed(k, e)} | {e['t_end_s']:.2f} | {a['mass_flow_g_per_s']:.2f} | "
-                     f"{a['mass_inflow_g_per_s']:.2f} | {ts(a)} | {ts(b)} |")
+        lines.append(f"| {e['case']} | {'-' if per is None else f'{per:g}'} | {run_seed(k, e)} | {run_cdt_form(e)} | {e['t_end_s']:.2f} | "
+                     f"{a['mass_flow_g_per_s']:.2f} | {a['mass_inflow_g_per_s']:.2f} | {ts(a)} | {ts(b)} |")
     return lines
 
 
@@ -265,30 +279,39 @@ def period_effect_lines(long_runs, reference_period=DEFAULT_PERIOD_S):
 
 
 def steady_section(long_runs):
-    """The report's lines for the runs taken past 2.5 s: their table, Tables 3.9-3.10 at the
-    default insertion period and (where its 23 C runs exist) at the calibrated one, and the period's
-    calibration at 23 C where other periods were run.
+    """The report's lines for the runs taken past 2.5 s: their table, then per form of CDT's torque
+    (docs/contact_models.md; the shear-plane form's runs first, without a heading when they are the
+    only ones) Tables 3.9-3.10 at the default insertion period and (where its 23 C runs exist) at
+    that form's calibrated one, the period's calibration at 23 C where other periods were run, and
+    the period's effect at other temperatures.
     scripts/report_thesis.py writes them; scripts/update_steady_section.py rewrites them in place."""
     lines = long_run_lines(long_runs)
-    steady = steady_change_lines(long_runs, {T: b1 for T, (b1, _) in TABLE_3_9.items()},
-                                 {T: d for T, (_, d) in TABLE_3_10.items()}, {T: ts for T, (ts, _) in TABLE_3_10.items()})
-    if steady:
-        lines += [""] + steady
-    steady_cal = steady_change_lines(long_runs, {T: b1 for T, (b1, _) in TABLE_3_9.items()},
-                                     {T: d for T, (_, d) in TABLE_3_10.items()}, {T: ts for T, (ts, _) in TABLE_3_10.items()},
-                                     period=CALIBRATED_PERIOD_S)
-    if steady_cal:
-        n = {T: sum(1 for k, e in long_runs.items() if case_temperature_C(e["case"]) == T
-                    and same_period(run_period(k, e), CALIBRATED_PERIOD_S)) for T in TABLE_3_9}
-        todo = [f"{T} C ({3 - n[T]})" for T in sorted(n) if n[T] < 3]
-        lines += ["", f"At the calibrated period, {CALIBRATED_PERIOD_S:g} s (the 23 C calibration below; every temperature "
-                  "rerun at it, 3 seeds each, before the cases switch to it): "
-                  + ("all 5 temperatures have 3 seeds." if not todo else "rerun in progress, seeds still to run: " + ", ".join(todo) + "."), ""]
-        lines += steady_cal
-    cal = calibration_lines(long_runs)
-    if cal:
-        lines += [""] + cal
-    pe = period_effect_lines(long_runs)
-    if pe:
-        lines += [""] + pe
+    th = ({T: b1 for T, (b1, _) in TABLE_3_9.items()}, {T: d for T, (_, d) in TABLE_3_10.items()},
+          {T: ts for T, (ts, _) in TABLE_3_10.items()})
+    forms = [f for f in CDT_FORMS if runs_of_form(long_runs, f)]
+    for form in forms:
+        runs = runs_of_form(long_runs, form)
+        if forms != ["shear_plane"]:
+            lines += ["", f"**CDT torque form `{form}`** (`contact.cdt_normalisation`, docs/contact_models.md"
+                      + ("; gransol's form until session 20, every run before it" if form == "shear_plane" else
+                         "; LIGGGHTS 3.8's, the default since session 20") + "):"]
+        steady = steady_change_lines(runs, *th)
+        if steady:
+            lines += [""] + steady
+        P = CALIBRATED_PERIOD_S.get(form)
+        steady_cal = steady_change_lines(runs, *th, period=P) if P is not None else []
+        if steady_cal:
+            n = {T: sum(1 for k, e in runs.items() if case_temperature_C(e["case"]) == T
+                        and same_period(run_period(k, e), P)) for T in TABLE_3_9}
+            todo = [f"{T} C ({3 - n[T]})" for T in sorted(n) if n[T] < 3]
+            lines += ["", f"At the calibrated period, {P:g} s (the 23 C calibration below; every temperature "
+                      "rerun at it, 3 seeds each, before the cases switch to it): "
+                      + ("all 5 temperatures have 3 seeds." if not todo else "rerun in progress, seeds still to run: " + ", ".join(todo) + "."), ""]
+            lines += steady_cal
+        cal = calibration_lines(runs)
+        if cal:
+            lines += [""] + cal
+        pe = period_effect_lines(runs)
+        if pe:
+            lines += [""] + pe
     return lines

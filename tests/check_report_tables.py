@@ -102,7 +102,7 @@ check("steady section: long-run table, steady table and calibration, in order", 
 check("steady section: no calibrated-period table without its 23 C runs", not any("calibrated period" in l for l in sec))
 # The calibrated period's table: 23 C seeds 1-2 (12.5, 12.9 -> 12.70 +- 0.28) and 800 C seed 1 (2.54: -80.0%);
 # the rest of the 5 x 3 runs are listed as still to run.
-calp = rs.CALIBRATED_PERIOD_S
+calp = rs.CALIBRATED_PERIOD_S["shear_plane"]
 cal2 = dict(cal, **{
     f"/r/23C_P{calp:g}": run("incline_hightemp_quick_23C", 1, 12.5, 2.0, 2.0, 0.0, [(2.0, 12.5)]),
     f"/r/23C_P{calp:g}_s2": run("incline_hightemp_quick_23C", 2, 12.9, 2.0, 2.0, 0.0, [(2.0, 12.9)]),
@@ -117,6 +117,34 @@ check("calibrated-period table: its runs only", sorted(rows_p) == [23, 800] and 
       and rows_p[800][6] == "-80.0%")
 todo = next((l for l in sec2 if "rerun in progress" in l), "")
 check("calibrated-period table: the seeds still to run", todo.endswith("23 C (1), 200 C (3), 400 C (3), 600 C (3), 800 C (2)."))
+
+# Runs of LIGGGHTS's CDT form (docs/contact_models.md) are tabulated apart: 23 C 15.0 and 800 C 9.0 g/s at
+# 0.03 s (change -40.0%), 23 C 12.0 at 0.04 s (paired ratio 0.8, predicted 15.0 x 0.8 = 12.00). The
+# shear-plane tables keep their numbers (23 C 13.00 +- 1.41 (2), 800 C 3.00 +- 1.41 (2)).
+def lig(e):
+    return dict(e, cdt_normalisation="liggghts")
+cal3 = dict(cal, **{
+    "/L/23C_P0.03": lig(run("incline_hightemp_quick_23C", 1, 15.0, 2.0, 2.0, 0.0, [(2.0, 15.0)])),
+    "/L/800C_P0.03": lig(run("incline_hightemp_quick_800C", 1, 9.0, 2.5, None, 0.0, [(2.5, 9.0)], t_end=5.0)),
+    "/L/23C_P0.04": lig(run("incline_hightemp_quick_23C", 1, 12.0, 2.0, 2.0, 0.0, [(2.0, 12.0)])),
+})
+sec3 = rs.steady_section(cal3)
+heads3 = [i for i, l in enumerate(sec3) if l.startswith("**CDT torque form")]
+check("forms: one heading per form, shear-plane first", len(heads3) == 2 and "`shear_plane`" in sec3[heads3[0]] and "`liggghts`" in sec3[heads3[1]])
+def rows_in(lines, lo, hi):
+    return {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]] for l in lines[lo:hi] if l.startswith("| ") and l[2].isdigit() and "|" in l[3:]
+            and l.split("|")[1].strip().isdigit()}
+tabs3 = [i for i, l in enumerate(sec3) if l.startswith("**Tables 3.9")]
+sp = rows_in(sec3, tabs3[0], sec3.index("", tabs3[0] + 2))
+lg = rows_in(sec3, tabs3[1], sec3.index("", tabs3[1] + 2))
+check("forms: the shear-plane table without the LIGGGHTS runs", heads3[0] < tabs3[0] < heads3[1] and sp[23][5] == "13.00 +- 1.41 (2)" and sp[800][5] == "3.00 +- 1.41 (2)")
+check("forms: the LIGGGHTS table with its own runs", tabs3[1] > heads3[1] and lg[23][5] == "15.00 (1)" and lg[800][6] == "-40.0%" and sorted(lg) == [23, 800])
+cal_l = next(i for i, l in enumerate(sec3) if l.startswith("**The insertion period at 23 C") and i > heads3[1])
+crow3 = {l.split("|")[1].strip(): [c.strip() for c in l.split("|")[1:-1]] for l in sec3[cal_l:] if l.startswith("| 0.")}
+check("forms: the LIGGGHTS calibration pairs its own runs", crow3["0.04"][5] == "0.8000 (1)" and crow3["0.04"][6] == "12.00" and sorted(crow3) == ["0.03", "0.04"])
+lt = [l for l in rs.long_run_lines(cal3) if l.startswith("| incline")]
+check("forms: the long-run table names each run's form, LIGGGHTS's after", lt[-1].split("|")[4].strip() == "liggghts" and lt[0].split("|")[4].strip() == "shear_plane")
+check("forms: no heading when every run is of the shear-plane form", not any(l.startswith("**CDT torque form") for l in sec2))
 
 # The period at other temperatures: 800 C seed 1 at 0.036 s (1.0 g/s) against 0.03 s (2.0): ratio 0.5; 23 C seed 1:
 # 11.4 / 12 = 0.95; quotient 0.5 / 0.95 = 0.5263; changes vs 23 C 2 / 12 - 1 = -83.3% and 1 / 11.4 - 1 = -91.2%.
