@@ -55,9 +55,10 @@ template <int W>
 }
 
 // Same arithmetic, in the same order, as contact_force<RM>() for each lane l < W.
+// cdt_twist_weight, epsd2_tangential_weight: 0 or 1, contact_law.hpp CdtNormalisation and Epsd2Stiffness.
 template <RollingModel RM, int W>
-[[gnu::always_inline]] inline void contact_force_batch(ContactBatch<W>& b, double dt, bool limit_force, double cdt_twist_weight = 0.0,
-                                double epsd2_tangential_weight = 0.0) {
+[[gnu::always_inline]] inline void contact_force_batch(ContactBatch<W>& b, double dt, bool limit_force, double cdt_twist_weight,
+                                double epsd2_tangential_weight) {
   constexpr double c5 = 1.8257418583505538;  // 2 sqrt(5/6)
 #pragma omp simd
   for (int l = 0; l < W; ++l) {

@@ -98,8 +98,9 @@ inline ContactConstants contact_constants(double E_eff, double G_eff, double R_e
   return {E_eff, G_eff, R_eff, std::sqrt(2.0 * E_eff * m_eff), std::sqrt(8.0 * G_eff * m_eff)};
 }
 
-// How the CDT torque of Eq. 2.13 takes its direction. The thesis writes w_rs/|w_rs| with w_rs "the
-// relative angular velocity" and does not say whether the twist about the contact normal counts:
+// How the CDT torque of Eq. 2.13 takes its direction. The thesis (after Eq. 2.14) calls w_rs the
+// relative angular velocity's projection into the shear plane, as LIGGGHTS's documentation does;
+// LIGGGHTS's code, which produced the thesis's numbers, normalises before projecting:
 // - ShearPlane: w_rs = (w_i - w_j) with its normal part removed, then normalised, so
 //   |tau| = mu_r kn delta R* whenever the partners roll relative to each other;
 // - Liggghts: LIGGGHTS 3.8 (src/rolling_model_cdt.h, which the thesis ran) normalises the whole
@@ -131,8 +132,8 @@ struct ContactParams {
   double dt;                          // s
   bool limit_force;                   // clamp attractive normal force to zero (LIGGGHTS limitForce)
   double f_cohesion = 0;              // N, constant attraction while overlapping (cohesion_force())
-  double cdt_twist_weight = 0;        // -, 0 or 1: CdtNormalisation (ShearPlane, Liggghts)
-  double epsd2_tangential_weight = 0; // -, 0 or 1: Epsd2Stiffness (Ai, Tangential)
+  double cdt_twist_weight = 1;        // -, 0 or 1: CdtNormalisation (ShearPlane, Liggghts); LIGGGHTS's by default
+  double epsd2_tangential_weight = 1; // -, 0 or 1: Epsd2Stiffness (Ai, Tangential); LIGGGHTS's by default
 };
 struct ContactResult {
   Vec3 force_i;     // force on i (N); on j it is -force_i
