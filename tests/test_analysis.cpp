@@ -312,6 +312,29 @@ TEST_CASE("effects: overlays on the diagnosis baseline, and what does not apply"
   CHECK_THAT(app::make_overlay(coh, with_coh, name, 1.0, st).not_applicable, Catch::Contains("already"));
 }
 
+TEST_CASE("effects: the shipped CDT-form overlay turns a shear-plane baseline into LIGGGHTS's form", "[analysis][effects]") {
+  // cases/diagnosis/examples/effect_cdt_torque_form.toml (docs/diagnosis.md): a switch whose one
+  // set changes contact.cdt_normalisation; on the diagnosis baseline set to the shear-plane form,
+  // the overlaid case loads with LIGGGHTS's form and nothing else of [contact] changes.
+  const std::string src = GRANSOL_SOURCE_DIR;
+  const auto e = app::read_effect_file(src + "/cases/diagnosis/examples/effect_cdt_torque_form.toml");
+  CHECK(e.name == "cdt_torque_form_liggghts");
+  CHECK_FALSE(e.has_strength());
+  std::ifstream f(src + "/cases/diagnosis/baseline.toml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string name = src + "/cases/diagnosis/baseline.toml";
+  const std::string base = app::apply_overlay(ss.str(), name, {"contact.cdt_normalisation=\"shear_plane\""}, {});
+  const auto c0 = app::load_case_text(base, name);
+  CHECK(c0.dem.cdt_normalisation == dem::CdtNormalisation::ShearPlane);
+  const auto o = app::make_overlay(e, base, name, 1.0, app::EffectSettings{});
+  CHECK(o.not_applicable.empty());
+  const auto c1 = app::load_case_text(app::apply_overlay(base, name, o.sets, o.unsets), name);
+  CHECK(c1.dem.cdt_normalisation == dem::CdtNormalisation::Liggghts);
+  CHECK(c1.dem.rolling == c0.dem.rolling);
+  CHECK(c1.dem.skin == c0.dem.skin);
+}
+
 TEST_CASE("effects: a user overlay file is read and checked", "[analysis][effects][badinput]") {
   const std::string p = (std::filesystem::temp_directory_path() / "gransol_test_user_effect.toml").string();
   { std::ofstream f(p); f << "[effect]\nname = \"stiffer\"\nset = [\"materials.E_scale={s}\"]\nstrength_levels = [1e-4, 2e-4]\n"; }
