@@ -301,13 +301,15 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     // CDT's torque direction (dem/contact_law.hpp CdtNormalisation): "liggghts" (normalised by the
     // whole relative spin, as LIGGGHTS 3.8 rolling_model_cdt.h; the default since session 20) or
     // "shear_plane" (the relative spin's shear-plane part normalised alone; the default before).
-    const std::string cn = s.str("cdt_normalisation", "liggghts", {"shear_plane", "liggghts"});
-    c.dem.cdt_normalisation = cn == "liggghts" ? CdtNormalisation::Liggghts : CdtNormalisation::ShearPlane;
+    const std::string cn = s.str("cdt_normalisation", cdt_normalisation_name(CdtNormalisation::Liggghts),
+                                 {cdt_normalisation_name(CdtNormalisation::ShearPlane), cdt_normalisation_name(CdtNormalisation::Liggghts)});
+    c.dem.cdt_normalisation = cn == cdt_normalisation_name(CdtNormalisation::Liggghts) ? CdtNormalisation::Liggghts : CdtNormalisation::ShearPlane;
     // EPSD2's rolling stiffness (dem/contact_law.hpp Epsd2Stiffness): "tangential" (kt R*^2, as
     // LIGGGHTS 3.8 rolling_model_epsd2.h; the default since session 20) or "ai" (2.25 kn mu_r^2
     // R*^2; the default before).
-    const std::string es = s.str("epsd2_stiffness", "tangential", {"ai", "tangential"});
-    c.dem.epsd2_stiffness = es == "tangential" ? Epsd2Stiffness::Tangential : Epsd2Stiffness::Ai;
+    const std::string es = s.str("epsd2_stiffness", epsd2_stiffness_name(Epsd2Stiffness::Tangential),
+                                 {epsd2_stiffness_name(Epsd2Stiffness::Ai), epsd2_stiffness_name(Epsd2Stiffness::Tangential)});
+    c.dem.epsd2_stiffness = es == epsd2_stiffness_name(Epsd2Stiffness::Tangential) ? Epsd2Stiffness::Tangential : Epsd2Stiffness::Ai;
     c.dem.skin = s.num_req("skin_m", 0, 1, true);
     c.dem.limit_force = s.flag("limit_force", false);
     c.dem.max_overlap_fraction = s.num("max_overlap_fraction", 0.05, 0, 1, true);

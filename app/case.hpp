@@ -81,6 +81,13 @@ struct Case {
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
 Case load_case_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides = {});
 
+// The case-file names of the rolling-friction forms (contact.cdt_normalisation,
+// contact.epsd2_stiffness; dem/contact_law.hpp), as the reader takes them and summary.json records them.
+inline const char* cdt_normalisation_name(dem::CdtNormalisation c) {
+  return c == dem::CdtNormalisation::Liggghts ? "liggghts" : "shear_plane";
+}
+inline const char* epsd2_stiffness_name(dem::Epsd2Stiffness s) { return s == dem::Epsd2Stiffness::Tangential ? "tangential" : "ai"; }
+
 // A case text parsed as TOML; a parse error is a CaseError.
 toml::value parse_case_toml(const std::string& text, const std::string& name);
 

@@ -215,8 +215,8 @@ std::string Simulation::metadata_json() const {
     << json_escape(case_.text) << "\""
     // The rolling-friction forms as resolved (defaults included; docs/contact_models.md): runs before
     // session 20 had no such key and used "shear_plane" and "ai".
-    << ", \"cdt_normalisation\": \"" << (case_.dem.cdt_normalisation == CdtNormalisation::Liggghts ? "liggghts" : "shear_plane")
-    << "\", \"epsd2_stiffness\": \"" << (case_.dem.epsd2_stiffness == Epsd2Stiffness::Tangential ? "tangential" : "ai") << "\"}";
+    << ", \"cdt_normalisation\": \"" << cdt_normalisation_name(case_.dem.cdt_normalisation)
+    << "\", \"epsd2_stiffness\": \"" << epsd2_stiffness_name(case_.dem.epsd2_stiffness) << "\"}";
   return m.str();
 }
 

@@ -8,8 +8,10 @@ Usage: scripts/long_run_table.py [--gransol build/gransol] [--json OUT.json] [--
 (--until T adds the rates over the second half of 0-T s with no steady test, the window of the
 2.5 s seed runs of sessions 5-7, so that longer runs compare on it)
 """
-import argparse, json, os, re, subprocess, tomllib
+import argparse, json, os, re, subprocess, sys, tomllib
 import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from run_series import FORMS_BEFORE_SESSION_20  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("dirs", nargs="+")
@@ -23,14 +25,14 @@ args = ap.parse_args()
 
 
 
-def rolling_form(meta, key, before):
+def rolling_form(meta, key):
     """A run's rolling-friction form (docs/contact_models.md): as its summary records it (binaries from
-    session 20 on), else as its case text sets it (a --set on an earlier binary), else `before`, the
-    form every binary used until session 20."""
+    session 20 on), else as its case text sets it (a --set on an earlier binary), else the form every
+    binary used until session 20."""
     if key in meta:
         return meta[key]
     m = re.search(key + r'\s*=\s*"([a-z_]+)"', meta.get("case_text", ""))
-    return m.group(1) if m else before
+    return m.group(1) if m else FORMS_BEFORE_SESSION_20[key]
 
 
 def insertion_period(d):
@@ -68,8 +70,7 @@ for d in args.dirs:
     out[d] = {"case": summ["case"], "t_end_s": summ["observables"]["t_end_s"], "wall_s": summ["timing_s"]["total"],
               "git_revision": summ["metadata"]["git_revision"], "seed": summ["metadata"].get("seed"),
               "insertion_period_s": insertion_period(d), "windows": rows, "mass_flow": mf,
-              "cdt_normalisation": rolling_form(summ["metadata"], "cdt_normalisation", "shear_plane"),
-              "epsd2_stiffness": rolling_form(summ["metadata"], "epsd2_stiffness", "ai")}
+              **{k: rolling_form(summ["metadata"], k) for k in FORMS_BEFORE_SESSION_20}}
     print(f"\n{d} ({summ['case']}, to {summ['observables']['t_end_s']:.2f} s, {summ['timing_s']['total'] / 60:.1f} min on "
           f"{summ['metadata']['threads']} thread(s), binary {summ['metadata']['git_revision']})\n")
     print("| window, s | inflow, g/s | outflow, g/s | held on the strip, g | particles at its end |")

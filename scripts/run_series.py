@@ -19,10 +19,14 @@ CALIBRATED_PERIOD_S = {"shear_plane": 0.0365, "liggghts": 0.0415}
 CDT_FORMS = ("shear_plane", "liggghts")  # the report's order
 
 
+# The rolling-friction forms every binary used until session 20, whose summaries record none.
+FORMS_BEFORE_SESSION_20 = {"cdt_normalisation": "shear_plane", "epsd2_stiffness": "ai"}
+
+
 def run_cdt_form(entry):
     """The CDT torque form of a run in scripts/long_run_table.py's JSON (docs/contact_models.md); runs
     recorded before session 20 carry none and used the shear-plane form."""
-    return entry.get("cdt_normalisation", "shear_plane")
+    return entry.get("cdt_normalisation", FORMS_BEFORE_SESSION_20["cdt_normalisation"])
 
 
 def runs_of_form(long_runs, form):

@@ -84,7 +84,7 @@ def checkpoint(d):
 
 def command(T, seed):
     d = run_dir(T, seed)
-    resume = ["--restart", checkpoint(d)] if os.path.exists(d) and checkpoint(d) else []
+    resume = ["--restart", checkpoint(d)] if checkpoint(d) else []
     return [args.gransol, "run", case_path(T), "--out", d,
             "--threads", "1", "--set", f"run.duration_s={DURATION_S[T]}", "--set", "contact.outlet_delete_within_steps=100",
             "--set", f"run.seed={seed}"] + period_sets(T) + resume

@@ -111,8 +111,11 @@ cal2 = dict(cal, **{
 sec2 = rs.steady_section(cal2)
 tabs = [i for i, l in enumerate(sec2) if l.startswith("**Tables 3.9")]
 check("steady section: a second Tables 3.9-3.10 at the calibrated period", len(tabs) == 2 and f"period {calp:g} s" in sec2[tabs[1]])
-rows_p = {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]] for l in sec2[tabs[1]:sec2.index("", tabs[1] + 2)]
-          if l.startswith("| ") and l[2].isdigit()}
+def rows_in(lines, lo, hi):
+    """the table rows of lines[lo:hi] keyed by their first cell, a temperature in C"""
+    return {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]] for l in lines[lo:hi]
+            if l.startswith("| ") and l.split("|")[1].strip().isdigit()}
+rows_p = rows_in(sec2, tabs[1], sec2.index("", tabs[1] + 2))
 check("calibrated-period table: its runs only", sorted(rows_p) == [23, 800] and rows_p[23][5] == "12.70 +- 0.28 (2)"
       and rows_p[800][6] == "-80.0%")
 todo = next((l for l in sec2 if "rerun in progress" in l), "")
@@ -131,9 +134,6 @@ cal3 = dict(cal, **{
 sec3 = rs.steady_section(cal3)
 heads3 = [i for i, l in enumerate(sec3) if l.startswith("**CDT torque form")]
 check("forms: one heading per form, shear-plane first", len(heads3) == 2 and "`shear_plane`" in sec3[heads3[0]] and "`liggghts`" in sec3[heads3[1]])
-def rows_in(lines, lo, hi):
-    return {int(l.split("|")[1]): [c.strip() for c in l.split("|")[1:-1]] for l in lines[lo:hi] if l.startswith("| ") and l[2].isdigit() and "|" in l[3:]
-            and l.split("|")[1].strip().isdigit()}
 tabs3 = [i for i, l in enumerate(sec3) if l.startswith("**Tables 3.9")]
 sp = rows_in(sec3, tabs3[0], sec3.index("", tabs3[0] + 2))
 lg = rows_in(sec3, tabs3[1], sec3.index("", tabs3[1] + 2))

@@ -338,7 +338,8 @@ TEST_CASE("EPSD2 spring: Ai's and LIGGGHTS epsd2's rolling stiffness (Eq. 2.15),
   CHECK(spring(Epsd2Stiffness::Ai).x == Approx(-kr_ai * w * dt).epsilon(1e-12));
   CHECK(spring(Epsd2Stiffness::Tangential).x == Approx(-kr_t * w * dt).epsilon(1e-12));
   CHECK(kr_t * w * dt < mu_r * Re * (4.0 / 3.0 * E * a * delta) * 0.5);  // below the cap, as assumed
-  CHECK(kr_t / kr_ai == Approx(8.0 * G / (3.0 * E * mu_r * mu_r)).epsilon(1e-12));  // the ratio in contact_law.hpp
+  // The ratio contact_law.hpp states, from the code's two torques (not the two formulas above).
+  CHECK(spring(Epsd2Stiffness::Tangential).x / spring(Epsd2Stiffness::Ai).x == Approx(8.0 * G / (3.0 * E * mu_r * mu_r)).epsilon(1e-12));
 }
 
 TEST_CASE("the batch's pair constants equal Eq. 3.2, 3.3 and 2.14 from the scalar functions", "[analytic][collision]") {
