@@ -51,7 +51,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # 3.5 says the 23 C model "was compared to the room temperature experimental measurement in
 # Chapter 2", so that row is taken as this release's (full width, the same 246.4 mm plane).
 # docs/cases/hopper.md.
-from run_series import EXPERIMENT_G_S, EXPERIMENT_BETA0_G  # noqa: E402
+from run_series import EXPERIMENT_G_S, EXPERIMENT_BETA0_G, FORMS_BEFORE_SESSION_20, rolling_form  # noqa: E402
 
 SECTION_M = 0.005                                        # Appendix A.4's 5 mm sections
 MONOLAYER_DEPTH_PER_D = math.pi / (3 * math.sqrt(3))     # 0.605: hexagonal layer of spheres
@@ -163,7 +163,30 @@ def run_series(run_dir, every, at_times=()):
         row.pop("depth_m")
         rows.append(row)
     return {"run": run_dir, "width_m": geom[0], "l_flow_m": geom[1], "mass_flow_scale": geom[2],
-            "t_last_s": times[-1], "rows": rows}
+            "t_last_s": times[-1], "rolling_forms": run_rolling_forms(run_dir), "rows": rows}
+
+
+def run_rolling_forms(run_dir):
+    """The run's rolling-friction forms (docs/contact_models.md) from its summary.json, or None while
+    it has none (a run in progress: the forms then depend on the binary, which only the summary names)."""
+    try:
+        with open(os.path.join(run_dir, "summary.json")) as fh:
+            meta = json.load(fh)["metadata"]
+    except (OSError, KeyError, ValueError):
+        return None
+    return {k: rolling_form(meta, k) for k in FORMS_BEFORE_SESSION_20}
+
+
+def forms_line(series):
+    """One sentence naming each run's rolling-friction form, so a table of the old forms is not read as
+    one of today's defaults (the forms changed in session 20)."""
+    key = {"cdt": "cdt_normalisation", "epsd2": "epsd2_stiffness"}
+    parts = []
+    for m, s in series.items():
+        f = s.get("rolling_forms")
+        parts.append(f"{m.upper()} run `{key[m]} = \"{f[key[m]]}\"`" if f else f"{m.upper()} run: not recorded")
+    return ("Rolling-friction forms (docs/contact_models.md; LIGGGHTS's, `liggghts` and `tangential`, are the "
+            "defaults since session 20): " + ", ".join(parts) + ".")
 
 
 def row_at(series, t, tol=SNAP_TOL_S):
@@ -403,7 +426,7 @@ def report_lines(doc):
     report's section can be checked against it without the runs: scripts/update_hopper_section.py)."""
     series, lead = doc["series"], doc["lead"]
     reached = ", ".join(f"{m.upper()} to t = {s['t_last_s']:.3f} s" for m, s in series.items())
-    lines = [f"Runs: {reached} (one seed each; the release lasts 5 s).", ""]
+    lines = [f"Runs: {reached} (one seed each; the release lasts 5 s).", "", forms_line(series), ""]
     if lead:
         lines += [f"EPSD2's dense front is downstream of CDT's at {lead['epsd2_front_ahead']} of {lead['snapshots']} "
                   f"snapshots and upstream at {lead['epsd2_front_behind']} (EPSD2 - CDT: "

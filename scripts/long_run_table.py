@@ -11,7 +11,7 @@ Usage: scripts/long_run_table.py [--gransol build/gransol] [--json OUT.json] [--
 import argparse, json, os, re, subprocess, sys, tomllib
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import FORMS_BEFORE_SESSION_20  # noqa: E402
+from run_series import FORMS_BEFORE_SESSION_20, rolling_form  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("dirs", nargs="+")
@@ -23,16 +23,6 @@ ap.add_argument("--until", type=float, help="also the rates over the second half
                 "(`gransol mass-flow --until UNTIL --band 0`), the window of the 2.5 s seed runs")
 args = ap.parse_args()
 
-
-
-def rolling_form(meta, key):
-    """A run's rolling-friction form (docs/contact_models.md): as its summary records it (binaries from
-    session 20 on), else as its case text sets it (a --set on an earlier binary), else the form every
-    binary used until session 20."""
-    if key in meta:
-        return meta[key]
-    m = re.search(key + r'\s*=\s*"([a-z_]+)"', meta.get("case_text", ""))
-    return m.group(1) if m else FORMS_BEFORE_SESSION_20[key]
 
 
 def insertion_period(d):

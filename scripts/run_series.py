@@ -23,6 +23,16 @@ CDT_FORMS = ("shear_plane", "liggghts")  # the report's order
 FORMS_BEFORE_SESSION_20 = {"cdt_normalisation": "shear_plane", "epsd2_stiffness": "ai"}
 
 
+def rolling_form(meta, key):
+    """A run's rolling-friction form (docs/contact_models.md): as its summary records it (binaries from
+    session 20 on), else as its case text sets it (a --set on an earlier binary), else the form every
+    binary used until session 20."""
+    if key in meta:
+        return meta[key]
+    m = re.search(key + r'\s*=\s*"([a-z_]+)"', meta.get("case_text", ""))
+    return m.group(1) if m else FORMS_BEFORE_SESSION_20[key]
+
+
 def run_cdt_form(entry):
     """The CDT torque form of a run in scripts/long_run_table.py's JSON (docs/contact_models.md); runs
     recorded before session 20 carry none and used the shear-plane form."""

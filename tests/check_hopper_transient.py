@@ -90,6 +90,10 @@ for model, dense in (("quick_cdt", 10), ("quick_epsd2", 6)):
     p1, v1 = bed(dense, 6, removed=10)
     write_snap(os.path.join(WORK, model, "snapshots", "snap_000001.h5"), 0.1, p1, v1)
 
+# The CDT run finished with a binary that records its forms; the EPSD2 run is still going (no summary).
+with open(os.path.join(WORK, "quick_cdt", "summary.json"), "w") as fh:
+    json.dump({"metadata": {"cdt_normalisation": "liggghts", "epsd2_stiffness": "tangential"}}, fh)
+
 check(f"the layer threshold lies between 20 and 100 spheres per section ({N_LAYER:.1f})", 20 < N_LAYER < 100)
 ht.main([WORK, "--out", os.path.join(WORK, "out")])
 doc0 = json.load(open(os.path.join(WORK, "out", "hopper_transient.json")))
@@ -116,6 +120,16 @@ for model, dense in (("cdt", 10), ("epsd2", 6)):
 md = open(os.path.join(WORK, "out", "hopper_transient.md")).read()
 check("the table's full-width mass out at 0.1 s (10 spheres x 0.1 mg x 25.4 = 0.03 g)", "| 0.1 | 0.03 | 0.03 |" in md)
 check("the table's fronts (CDT 50 / 79 mm, EPSD2 30 / 79 mm)", "| 50 / 79 | 30 / 79 |" in md)
+check("the forms as the CDT run's summary records them",
+      js["cdt"]["rolling_forms"] == {"cdt_normalisation": "liggghts", "epsd2_stiffness": "tangential"})
+check("a run without a summary: forms not recorded", js["epsd2"]["rolling_forms"] is None)
+check("the report names each run's form, and says which it does not know",
+      'CDT run `cdt_normalisation = "liggghts"`, EPSD2 run: not recorded.' in md)
+os.makedirs(os.path.join(WORK, "old_binary"))
+with open(os.path.join(WORK, "old_binary", "summary.json"), "w") as fh:
+    json.dump({"metadata": {"case_text": "[contact]\nrolling = \"epsd2\"\n"}}, fh)
+check("a summary of a binary before session 20 (no form recorded): the forms it had, shear-plane and Ai",
+      ht.run_rolling_forms(os.path.join(WORK, "old_binary")) == {"cdt_normalisation": "shear_plane", "epsd2_stiffness": "ai"})
 check("the figure written", os.path.getsize(os.path.join(WORK, "out", "hopper_transient.png")) > 10000)
 
 # Which snapshots are tabulated: the first, one per `every`, the last, and the nearest to each
