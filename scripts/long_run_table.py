@@ -8,7 +8,7 @@ Usage: scripts/long_run_table.py [--gransol build/gransol] [--json OUT.json] [--
 (--until T adds the rates over the second half of 0-T s with no steady test, the window of the
 2.5 s seed runs of sessions 5-7, so that longer runs compare on it)
 """
-import argparse, json, os, re, subprocess, sys, tomllib
+import argparse, json, os, subprocess, sys, tomllib
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_series import FORMS_BEFORE_SESSION_20, rolling_form  # noqa: E402
