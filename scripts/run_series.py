@@ -13,8 +13,8 @@ DEFAULT_PERIOD_S = 0.03  # the insertion period of regions 1-3 in cases/incline_
 # shear-plane form (gransol's until session 20), 0.0365 s (sessions 18-19: bracketed by 0.036 and
 # 0.04 s, checked at 0.0367 s; docs/cases/incline_hightemp.md, "Session 19"). With LIGGGHTS's form,
 # the default since session 20, the 23 C flow is faster: 0.0415 s (session 20, bracketed by 0.04 and
-# 0.045 s, one seed each; "Session 20"), checked in session 21 on 23 C seeds 1-2: 12.60 +- 0.25 g/s,
-# -0.8% ("Session 21"). The cases switch once every temperature has 3 seeds at the period.
+# 0.045 s, one seed each; "Session 20"), checked in session 21 on 23 C seeds 1-3: 12.54 +- 0.21 g/s,
+# -1.3% ("Session 21"). The cases switch once every temperature has 3 seeds at the period.
 CALIBRATED_PERIOD_S = {"shear_plane": 0.0365, "liggghts": 0.0415}
 CDT_FORMS = ("shear_plane", "liggghts")  # the report's order
 
