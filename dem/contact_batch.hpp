@@ -81,7 +81,7 @@ template <RollingModel RM, int W>
     const double wsx = b.wix[l] * Ri + b.wjx[l] * Rj, wsy = b.wiy[l] * Ri + b.wjy[l] * Rj,
                  wsz = b.wiz[l] * Ri + b.wjz[l] * Rj;
     const double vrx = vtx + (ny * wsz - nz * wsy), vry = vty + (nz * wsx - nx * wsz), vrz = vtz + (nx * wsy - ny * wsx);
-    // shear spring rotated into the tangent plane keeping its length (LIGGGHTS), then advanced
+    // shear spring rotated into the tangent plane keeping its length, then advanced (contact_law.hpp)
     double sx = b.sx[l], sy = b.sy[l], sz = b.sz[l];
     const double s2_old = sx * sx + sy * sy + sz * sz;
     const double sn = sx * nx + sy * ny + sz * nz;

@@ -170,7 +170,9 @@ template <RollingModel RM>
 
   Vec3 Ft{0, 0, 0};
   if (p.mu_s > 0) {
-    // Rotate the stored spring into the current tangent plane, keeping its length (LIGGGHTS).
+    // Rotate the stored spring into the current tangent plane, keeping its length (as LAMMPS's
+    // granular history does). LIGGGHTS 3.8 projects it without rescaling (docs/contact_models.md):
+    // a second-order difference in the normal's turn per step.
     const double s2_old = norm2(shear);
     shear -= g.n * dot(shear, g.n);
     const double s2_new = norm2(shear);
@@ -189,8 +191,9 @@ template <RollingModel RM>
     }
   }
   F += Ft;
-  // Cohesion pulls i towards j; applied after the Coulomb limit, which uses the repulsive Fn only
-  // (as LIGGGHTS adds its cohesion models after the tangential model).
+  // Cohesion pulls i towards j; applied after the Coulomb limit, which uses the repulsive Fn only.
+  // A choice: this constant attraction is the diagnosis library's, not one of LIGGGHTS's cohesion
+  // models (which LIGGGHTS 3.8 calls before its tangential model, src/contact_models.h).
   F -= g.n * p.f_cohesion;
   r.force_i = F;
   // Tangential force acts at -R_i n on i and at +R_j n on j (with force -F there).
