@@ -22,6 +22,18 @@ int Case::material_index(const std::string& name) {
 
 static Vec3 v3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
+// A key naming one of a few enum values, spelled by `name` (so the reader, its error message and
+// summary.json share one spelling); Section::str rejects any other name with the file and line.
+template <class E>
+static E read_choice(Section& s, const std::string& key, E def, std::initializer_list<E> options, const char* (*name)(E)) {
+  std::vector<std::string> allowed;
+  for (E e : options) allowed.push_back(name(e));
+  const std::string got = s.str(key, name(def), allowed);
+  for (E e : options)
+    if (got == name(e)) return e;
+  return def;  // not reached: str() has rejected names outside `allowed`
+}
+
 // Walks "a.b.2.c" through tables and arrays (an integer part indexes an array of tables, e.g.
 // insert.0.diameter_m); creates missing tables on the way when create is set.
 static toml::value* walk(toml::value& root, const std::vector<std::string>& parts, const std::string& what, bool create) {
@@ -301,15 +313,13 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     // CDT's torque direction (dem/contact_law.hpp CdtNormalisation): "liggghts" (normalised by the
     // whole relative spin, as LIGGGHTS 3.8 rolling_model_cdt.h; the default since session 20) or
     // "shear_plane" (the relative spin's shear-plane part normalised alone; the default before).
-    const std::string cn = s.str("cdt_normalisation", cdt_normalisation_name(CdtNormalisation::Liggghts),
-                                 {cdt_normalisation_name(CdtNormalisation::ShearPlane), cdt_normalisation_name(CdtNormalisation::Liggghts)});
-    c.dem.cdt_normalisation = cn == cdt_normalisation_name(CdtNormalisation::Liggghts) ? CdtNormalisation::Liggghts : CdtNormalisation::ShearPlane;
+    c.dem.cdt_normalisation = read_choice(s, "cdt_normalisation", CdtNormalisation::Liggghts,
+                                          {CdtNormalisation::ShearPlane, CdtNormalisation::Liggghts}, cdt_normalisation_name);
     // EPSD2's rolling stiffness (dem/contact_law.hpp Epsd2Stiffness): "tangential" (kt R*^2, as
     // LIGGGHTS 3.8 rolling_model_epsd2.h; the default since session 20) or "ai" (2.25 kn mu_r^2
     // R*^2; the default before).
-    const std::string es = s.str("epsd2_stiffness", epsd2_stiffness_name(Epsd2Stiffness::Tangential),
-                                 {epsd2_stiffness_name(Epsd2Stiffness::Ai), epsd2_stiffness_name(Epsd2Stiffness::Tangential)});
-    c.dem.epsd2_stiffness = es == epsd2_stiffness_name(Epsd2Stiffness::Tangential) ? Epsd2Stiffness::Tangential : Epsd2Stiffness::Ai;
+    c.dem.epsd2_stiffness = read_choice(s, "epsd2_stiffness", Epsd2Stiffness::Tangential,
+                                        {Epsd2Stiffness::Ai, Epsd2Stiffness::Tangential}, epsd2_stiffness_name);
     c.dem.skin = s.num_req("skin_m", 0, 1, true);
     c.dem.limit_force = s.flag("limit_force", false);
     c.dem.max_overlap_fraction = s.num("max_overlap_fraction", 0.05, 0, 1, true);

@@ -51,7 +51,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # 3.5 says the 23 C model "was compared to the room temperature experimental measurement in
 # Chapter 2", so that row is taken as this release's (full width, the same 246.4 mm plane).
 # docs/cases/hopper.md.
-from run_series import EXPERIMENT_G_S, EXPERIMENT_BETA0_G, FORMS_BEFORE_SESSION_20, rolling_form  # noqa: E402
+from run_series import DEFAULT_FORMS, EXPERIMENT_G_S, EXPERIMENT_BETA0_G, FORMS_BEFORE_SESSION_20, rolling_form  # noqa: E402
 
 SECTION_M = 0.005                                        # Appendix A.4's 5 mm sections
 MONOLAYER_DEPTH_PER_D = math.pi / (3 * math.sqrt(3))     # 0.605: hexagonal layer of spheres
@@ -185,7 +185,8 @@ def forms_line(series):
     for m, s in series.items():
         f = s.get("rolling_forms")
         parts.append(f"{m.upper()} run `{key[m]} = \"{f[key[m]]}\"`" if f else f"{m.upper()} run: not recorded")
-    return ("Rolling-friction forms (docs/contact_models.md; LIGGGHTS's, `liggghts` and `tangential`, are the "
+    defaults = " and ".join(f"`{v}`" for v in DEFAULT_FORMS.values())
+    return (f"Rolling-friction forms (docs/contact_models.md; LIGGGHTS's, {defaults}, are the "
             "defaults since session 20): " + ", ".join(parts) + ".")
 
 

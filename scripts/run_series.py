@@ -22,6 +22,9 @@ CDT_FORMS = ("shear_plane", "liggghts")  # the report's order
 # The rolling-friction forms every binary used until session 20, whose summaries record none.
 FORMS_BEFORE_SESSION_20 = {"cdt_normalisation": "shear_plane", "epsd2_stiffness": "ai"}
 
+# The defaults since session 20: LIGGGHTS 3.8's forms (app/case.cpp, docs/contact_models.md).
+DEFAULT_FORMS = {"cdt_normalisation": "liggghts", "epsd2_stiffness": "tangential"}
+
 
 def rolling_form(meta, key):
     """A run's rolling-friction form (docs/contact_models.md): as its summary records it (binaries from

@@ -529,3 +529,26 @@ TEST_CASE("bad case input is refused naming key, file and line", "[bad-input]") 
   CHECK_THAT(error_of(facing_away), Contains("back of wall 'side'") && Contains("bad.toml:") && Contains("swap edge1_m and edge2_m"));
   CHECK(error_of(facing_in) == "");
 }
+
+TEST_CASE("the rolling-friction form keys: LIGGGHTS's forms by default, each name read, a wrong one refused with its line", "[bad-input]") {
+  using Catch::Contains;
+  const std::string ok = bed_case(296.15, "");
+  const Case d = load_case_text(ok, "forms.toml");
+  // The defaults since session 20 (docs/contact_models.md; scripts/run_series.py DEFAULT_FORMS says the same).
+  CHECK(d.dem.cdt_normalisation == dem::CdtNormalisation::Liggghts);
+  CHECK(d.dem.epsd2_stiffness == dem::Epsd2Stiffness::Tangential);
+  CHECK(std::string(cdt_normalisation_name(d.dem.cdt_normalisation)) == "liggghts");
+  CHECK(std::string(epsd2_stiffness_name(d.dem.epsd2_stiffness)) == "tangential");
+  const Case o = load_case_text(ok, "forms.toml", {"contact.cdt_normalisation=\"shear_plane\"", "contact.epsd2_stiffness=\"ai\""});
+  CHECK(o.dem.cdt_normalisation == dem::CdtNormalisation::ShearPlane);
+  CHECK(o.dem.epsd2_stiffness == dem::Epsd2Stiffness::Ai);
+  auto with_line = [&](const std::string& line) {
+    std::string s = ok;
+    const std::string at = "rolling = \"cdt\"\n";
+    return s.replace(s.find(at), at.size(), at + line + "\n");
+  };
+  CHECK_THAT(error_of(with_line("cdt_normalisation = \"lammps\"")),
+             Contains("bad.toml:13") && Contains("contact.cdt_normalisation") && Contains("liggghts"));
+  CHECK_THAT(error_of(with_line("epsd2_stiffness = \"tangentail\"")),
+             Contains("bad.toml:13") && Contains("contact.epsd2_stiffness") && Contains("did you mean 'tangential'"));
+}
