@@ -552,3 +552,14 @@ TEST_CASE("the rolling-friction form keys: LIGGGHTS's forms by default, each nam
   CHECK_THAT(error_of(with_line("epsd2_stiffness = \"tangentail\"")),
              Contains("bad.toml:13") && Contains("contact.epsd2_stiffness") && Contains("did you mean 'tangential'"));
 }
+
+TEST_CASE("a bad value given by --set is blamed on --set, not on a line of the case file", "[bad-input]") {
+  using Catch::Contains;
+  std::string msg;
+  try { load_case_text(bed_case(296.15, ""), "over.toml", {"contact.epsd2_stiffness=\"stiff\""}); } catch (const std::exception& e) { msg = e.what(); }
+  CHECK_THAT(msg, Contains("over.toml (the value given by --set): key 'contact.epsd2_stiffness'") && Contains("unknown value 'stiff'"));
+  msg.clear();
+  try { load_case_text(bed_case(296.15, ""), "over.toml", {"run.dt_s=-1.0"}); } catch (const std::exception& e) { msg = e.what(); }
+  CHECK_THAT(msg, Contains("(the value given by --set): key 'run.dt_s'"));
+  CHECK_THAT(msg, !Contains("over.toml:"));
+}
