@@ -26,6 +26,10 @@ set_tests_properties(report_steady_tables_on_synthetic_runs PROPERTIES PASS_REGU
 add_test(NAME steady_seeds_resumes_stopped_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_steady_seeds.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/steady_seeds_check)
 set_tests_properties(steady_seeds_resumes_stopped_runs PROPERTIES PASS_REGULAR_EXPRESSION "all steady_seeds checks passed")
+# scripts/insertion_fill.py (how full the top-up regions still are at each event) on run directories written by hand.
+add_test(NAME insertion_fill_on_synthetic_runs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_insertion_fill.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/insertion_fill_check)
+set_tests_properties(insertion_fill_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all insertion_fill checks passed")
 # The hopper's transient measures (scripts/hopper_transient.py: fronts, masses, speeds) on two synthetic runs built by hand.
 add_test(NAME hopper_transient_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_hopper_transient.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/hopper_transient_check)
