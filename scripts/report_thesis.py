@@ -265,7 +265,7 @@ if inc:
     # and "Session 11"), from scripts/long_run_table.py's JSON.
     long_json = os.path.join(OUT, "incline_long.json")
     if os.path.exists(long_json):
-        lines += [""] + steady_section(json.load(open(long_json)))
+        lines += [""] + steady_section(json.load(open(long_json)), OUT)
     # Figure 3.7: mass out against time, every temperature and seed, full width.
     import matplotlib
     matplotlib.use("Agg")

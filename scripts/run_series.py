@@ -296,12 +296,19 @@ def period_effect_lines(long_runs, reference_period=DEFAULT_PERIOD_S):
             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"] + rows
 
 
-def steady_section(long_runs):
+def calibrated_figure_name(form, period):
+    """The file name of scripts/figure3_7.py's plot of a form's runs at its calibrated period."""
+    return f"figure3_7_{form}_P{period:g}.png"
+
+
+def steady_section(long_runs, figures_dir=None):
     """The report's lines for the runs taken past 2.5 s: their table, then per form of CDT's torque
     (docs/contact_models.md; the shear-plane form's runs first, without a heading when they are the
     only ones) Tables 3.9-3.10 at the default insertion period and (where its 23 C runs exist) at
     that form's calibrated one, the period's calibration at 23 C where other periods were run, and
     the period's effect at other temperatures.
+    figures_dir: where the report lives; a calibrated period's table is followed by its Figure 3.7
+    plot (calibrated_figure_name) when that file is there.
     scripts/report_thesis.py writes them; scripts/update_steady_section.py rewrites them in place."""
     lines = long_run_lines(long_runs)
     th = ({T: b1 for T, (b1, _) in TABLE_3_9.items()}, {T: d for T, (_, d) in TABLE_3_10.items()},
@@ -326,6 +333,11 @@ def steady_section(long_runs):
                       "rerun at it, 3 seeds each, before the cases switch to it): "
                       + ("all 5 temperatures have 3 seeds." if not todo else "rerun in progress, seeds still to run: " + ", ".join(todo) + "."), ""]
             lines += steady_cal
+            fig = calibrated_figure_name(form, P)
+            if figures_dir is not None and os.path.exists(os.path.join(figures_dir, fig)):
+                lines += ["", f"Mass out at {P:g} s, per seed, beside the thesis's slopes (dashed: 2 beta_1 of Table 3.9 "
+                          "through the seeds' mean at 2.5 s; intercepts not compared; `scripts/figure3_7.py`):", "",
+                          f"![mass out at the calibrated period, {form} form]({fig})"]
         cal = calibration_lines(runs)
         if cal:
             lines += [""] + cal

@@ -28,7 +28,7 @@ a = starts[0]
 ends = [i for i in range(a, len(text)) if text[i].startswith(END)]
 if not ends:
     sys.exit(f"update_steady_section.py: {args.report}: no line starting '{END}' after line {a + 1}")
-new = text[:a] + steady_section(json.load(open(args.json))) + [""] + text[ends[0]:]
+new = text[:a] + steady_section(json.load(open(args.json)), os.path.dirname(os.path.abspath(args.report))) + [""] + text[ends[0]:]
 if args.check:
     same = new == text
     print("report's steady section matches the JSON" if same else "report's steady section differs from the JSON")

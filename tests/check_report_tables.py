@@ -120,6 +120,15 @@ check("calibrated-period table: its runs only", sorted(rows_p) == [23, 800] and 
       and rows_p[800][6] == "-80.0%")
 todo = next((l for l in sec2 if "rerun in progress" in l), "")
 check("calibrated-period table: the seeds still to run", todo.endswith("23 C (1), 200 C (3), 400 C (3), 600 C (3), 800 C (2)."))
+import os, tempfile
+with tempfile.TemporaryDirectory() as figs:
+    check("calibrated-period figure: no line while its PNG is absent", not any("figure3_7_" in l for l in rs.steady_section(cal2, figs)))
+    open(os.path.join(figs, rs.calibrated_figure_name("shear_plane", calp)), "wb").close()
+    sec2f = rs.steady_section(cal2, figs)
+    img = [i for i, l in enumerate(sec2f) if l.startswith("![") and rs.calibrated_figure_name("shear_plane", calp) in l]
+    check("calibrated-period figure: linked after the calibrated table once its PNG is there",
+          len(img) == 1 and img[0] > [i for i, l in enumerate(sec2f) if l.startswith("**Tables 3.9")][1]
+          and not sec2f[img[0]].startswith("![Figure 3.7 form"))  # that prefix ends update_steady_section's part
 
 # Runs of LIGGGHTS's CDT form (docs/contact_models.md) are tabulated apart: 23 C 15.0 and 800 C 9.0 g/s at
 # 0.03 s (change -40.0%), 23 C 12.0 at 0.04 s (paired ratio 0.8, predicted 15.0 x 0.8 = 12.00). The
