@@ -80,7 +80,7 @@ def main(argv=None):
     for ci, T_C in enumerate(sorted(by_T)):
         runs = by_T[T_C]
         for si, (d, t, m_g, t_end) in enumerate(runs):
-            ax.plot(t, m_g, color=f"C{ci}", lw=1.0, alpha=0.9, label=f"{T_C} C ({len(runs)} seeds)" if si == 0 else None)
+            ax.plot(t, m_g, color=f"C{ci}", lw=1.0, alpha=0.9, label=f"{T_C} C ({len(runs)} seed{'' if len(runs) == 1 else 's'})" if si == 0 else None)
         t_stop = min(r[3] for r in runs)
         if a.anchor >= t_stop:
             sys.exit(f"figure3_7.py: --anchor {a.anchor} s is not before the {T_C} C runs' end ({t_stop} s)")
