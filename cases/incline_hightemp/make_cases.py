@@ -33,11 +33,18 @@ REGIONS = [
 # (docs/cases/incline_hightemp.md). The full cases carry the same period, not calibrated at full
 # fidelity (that costs ~7,400 core-hours per run, gransol info).
 INSERT_PERIOD_S = 0.03
+# The 23 C calibration with LIGGGHTS's CDT torque form (the default since session 20): 0.0415 s
+# (scripts/run_series.py CALIBRATED_PERIOD_S). The cases above switch to it once every temperature
+# has 3 seeds at it; the check_halfwidth cases, meant to be compared with that set, carry it now.
+CALIBRATED_PERIOD_S = 0.0415
 
 
 # Width of the quick form's periodic strip across the inlet (m): an eighth of the half-width inlet
 # w = 25.4 mm (Table 3.6), about 7.5 diameters of the 381-471 um sizes (Table 3.8).
 STRIP_W = 0.003175
+# check_spread's lane beside the strip's inlet channel: the strip times (40.0 / 25.4 - 1), so the
+# flow spreads by the thesis's ratio of half width to inlet half width (Table 3.6).
+SPREAD_LANE_W = STRIP_W * (0.0400 / 0.0254 - 1.0)
 # Full-width inlet b_in = 50.8 mm (Table 2.1): the strip's mass flow times b_in / strip width is
 # the full-width figure compared with Table 3.9's 12.7 g/s (experiment) and 2 x beta_1 (model).
 
@@ -56,6 +63,29 @@ def fidelity(name):
         # the quick strip nearly arrests.
         return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=2 * STRIP_W,
                     note=f"periodic strip {2 * STRIP_W * 1e3:.3f} mm wide (twice the quick strip), E/1e4, first 80 mm of the plane, 3 s")
+    if name == "check_halfwidth":
+        # The strip against the thesis's own domain (session 22): the half width with side wall B,
+        # symmetry plane A, the resin inlet channel to x = L1 and the lateral spreading beyond it
+        # (docs/cases/incline_hightemp.md, "Session 22"), with the quick form's other reductions
+        # (E/1e4, the first 80 mm of the plane) and 5 s, as the quick strip's steady runs. The
+        # strip's inlet is flow-limited at 800 C; this tests whether the spreading beyond the
+        # channel, which the strip lacks, is what drains the thesis's inlet faster. About 13x a
+        # strip run (gransol info): meant for a bigger machine, at 23 C and 800 C.
+        return dict(E_scale=1e-4, dt=1.5e-6, duration=5.0, L2=0.080, strip=False, period=CALIBRATED_PERIOD_S,
+                    note="half-width domain of the full case (side wall B, symmetry plane A, spreading beyond the inlet channel), "
+                         "E/1e4, first 80 mm of the plane, 5 s")
+    if name == "check_spread":
+        # The cheap form of check_halfwidth (session 22): the quick strip's 3.175 mm inlet channel,
+        # bounded by the resin side wall to x = L1 as in the thesis, and beyond it a lane that lets
+        # the flow spread sideways by the thesis's ratio, half width / inlet half width = 40.0 /
+        # 25.4 (Table 3.6), so the lane is 1.825 mm. Both long sides are frictionless walls (the
+        # symmetry material): the thesis's alumina side wall B would add friction, which is not the
+        # effect tested here. E/1e4, the first 80 mm of the plane, 3.5 s: the first second of the
+        # 800 C steady state (from about 2.5 s) against the quick strip's seeds.
+        return dict(E_scale=1e-4, dt=1.5e-6, duration=3.5, L2=0.080, strip=False, spread=True, strip_w=STRIP_W,
+                    period=CALIBRATED_PERIOD_S,
+                    note=f"inlet channel {STRIP_W * 1e3:.3f} mm wide with a {SPREAD_LANE_W * 1e3:.3f} mm lane to spread into beyond x = L1, "
+                         "frictionless long sides, E/1e4, first 80 mm of the plane, 3.5 s")
     if name == "warm":
         # The quick strip warm-started (session 14): from the 23 C strip at steady state (seed 3 at
         # 3.5 s, states/steady_23C.h5) with this temperature's properties, for 1.5 s. Meant as a
@@ -109,6 +139,15 @@ def write(fid, T):
         lines += [f"particles_estimate = {10500 * k:.0f}",
                   'particles_estimate_source = "measured: the 23 C quick run held 10,400-10,700 particles from 1.5 s on (session 5)'
                   + (f', times the width ratio {k:g}"' if k != 1 else '"')]
+    if f.get("spread"):
+        k = (STRIP_W + SPREAD_LANE_W) / STRIP_W
+        lines += [f"particles_estimate = {10500 * k:.0f}",
+                  f'particles_estimate_source = "the quick strip\'s 10,500 (session 5) times the width ratio {k:.3f}: an upper bound"']
+    if fid == "check_halfwidth":
+        k = 0.0400 / STRIP_W
+        lines += [f"particles_estimate = {10500 * k:.0f}",
+                  f'particles_estimate_source = "the quick strip\'s 10,500 (session 5) times the half width over the strip width, {k:.1f}: '
+                  'an upper bound, since beyond the inlet channel the flow spreads thinner"']
     if fid == "full":
         n_hold = (first_fill_mass_kg() - BETA0_G[T] * 1e-3) / M_MEAN_KG
         lines += [f"particles_estimate = {n_hold:.0f}",
@@ -119,8 +158,9 @@ def write(fid, T):
         "timeseries_interval_s = 0.01",
         "snapshot_interval_s = 0.5",
         "checkpoint_interval_s = 0.5",
-        f"mass_flow_scale = {(0.0508 / f['strip_w'] if f['strip'] else 2.0):.4f}   # to the full width: "
-        + ("b_in / strip width (Table 2.1)" if f["strip"] else "x2 for the symmetry plane, as section 3.4 did"),
+        f"mass_flow_scale = {(0.0508 / f['strip_w'] if f['strip'] or f.get('spread') else 2.0):.4f}   # to the full width: "
+        + ("b_in / inlet channel width (Table 2.1)" if f.get("spread") else
+           "b_in / strip width (Table 2.1)" if f["strip"] else "x2 for the symmetry plane, as section 3.4 did"),
         "",
         "[materials]",
         f"temperature_K = {TK:.2f}              # Tables 3.4-3.5 at {T} C",
@@ -134,7 +174,11 @@ def write(fid, T):
         "[domain]",
     ]
     z0, z1 = (0.0144, 0.0144 + f["strip_w"]) if f["strip"] else (-0.0002, 0.0398)
-    if f["strip"]:
+    if f.get("spread"):
+        z0, z1 = 0.0144 - SPREAD_LANE_W, 0.0144 + f["strip_w"]  # wall B's place, the symmetry plane's
+        lines += [f"lo_m = [0.040, {y0 - 0.002}, {z0 - 0.001:.6f}]",
+                  f"hi_m = [{x_end + 0.01:.4f}, 0.080, {z1 + 0.001:.6f}]"]
+    elif f["strip"]:
         lines += [f"lo_m = [0.040, {y0 - 0.002}, {z0}]",
                   f"hi_m = [{x_end + 0.01:.4f}, 0.080, {z1:.5f}]",
                   "periodic = [false, false, true]     # the strip repeats across the width"]
@@ -155,7 +199,40 @@ def write(fid, T):
         f"edge2_m = [{x_end - 0.040 + 0.005:.4f}, 0.0, 0.0]",
         "",
     ]
-    if not f["strip"]:
+    # The resin inlet side wall at E/1e4 is 0.28 MPa: in the first check_spread try (session 22) the
+    # bed's lateral push pressed a sphere into it by 5.1% of a radius at t = 8 ms, past the 5% alarm,
+    # as the hopper's resin walls did (cases/hopper/make_cases.py). Stiffened 100x, as there; the
+    # back wall stays the strip's resin, so that the inlet's back matches the runs compared with.
+    side_resin = "resin_quick" if f["E_scale"] < 1.0 else "resin"
+    if f.get("spread"):
+        lines += [
+        "[[wall]]",
+        'name = "side_lane_wall"             # frictionless: the lane\'s outer edge, where the thesis has side wall B',
+        'type = "rectangle"',
+        'material = "symmetry"',
+        f"corner_m = [0.040, {y0}, {z0:.6f}]",
+        "# normal = edge1 x edge2 = +z, into the domain",
+        f"edge1_m = [{x_end - 0.040 + 0.005:.4f}, 0.0, 0.0]",
+        "edge2_m = [0.0, 0.030, 0.0]",
+        "",
+        "[[wall]]",
+        'name = "channel_symmetry"           # frictionless, at the inlet channel\'s inner edge, as plane A',
+        'type = "plane"',
+        'material = "symmetry"',
+        f"origin_m = [0.0, 0.0, {z1:.6f}]",
+        "normal = [0.0, 0.0, -1.0]",
+        "",
+        "[[wall]]",
+        'name = "resin_inlet_side"',
+        'type = "rectangle"',
+        f'material = "{side_resin}"',
+        f"corner_m = [0.046, {y0}, 0.0144]",
+        "# normal = edge1 x edge2 = +z, towards the inlet channel (walls are one-sided)",
+        f"edge1_m = [{L1 - 0.046:.4f}, 0.0, 0.0]",
+        "edge2_m = [0.0, 0.030, 0.0]",
+        "",
+        ]
+    if not f["strip"] and not f.get("spread"):
         lines += [
         "[[wall]]",
         'name = "plane_B_side_wall"',
@@ -175,7 +252,7 @@ def write(fid, T):
         "[[wall]]",
         'name = "resin_inlet_side"',
         'type = "rectangle"',
-        'material = "resin"',
+        f'material = "{side_resin}"',
         f"corner_m = [0.046, {y0}, 0.0144]",
         "# normal = edge1 x edge2 = +z, towards the inlet channel (walls are one-sided)",
         f"edge1_m = [{L1 - 0.046:.4f}, 0.0, 0.0]",
@@ -206,20 +283,36 @@ def write(fid, T):
         "mu_s = 0.0",
         "mu_r = 0.0",
     ]
+    if side_resin == "resin_quick" and not f["strip"]:
+        lines += [
+        "[materials.define.resin_quick]",
+        "E_Pa = 2.80e11                      # 100 x the resin's 2.80 GPa (Table 2.9): see make_cases.py",
+        "nu = 0.38                           # Table 2.9",
+        "density_kg_m3 = 1200.0",
+        '[materials.pair."carbobead_cp:resin_quick"]',
+        "e = 0.70                            # Table 2.9, particle-hopper, as the library's carbobead_cp:resin",
+        "mu_s = 0.80",
+        "mu_r = 0.40",
+        ]
     for (r, lo, hi, vx, phi, dist, periodic) in REGIONS:
         lines += [
             "",
             "[[insert]]",
             f'name = "region_{r}"                 # Table 3.7 row {r}, Table 3.8 column {r}',
             f"lo_m = [{lo[0]}, {lo[1]}, {lo[2]}]",
-            f"hi_m = [{hi[0]}, {hi[1]}, {min(hi[2], z1):.5f}]",
+            # (six decimals for check_spread, whose symmetry wall sits at 0.017575 m; the other cases
+            # keep the five their runs were made with)
+            f"hi_m = [{hi[0]}, {hi[1]}, {min(hi[2], z1):.{6 if f.get('spread') else 5}f}]",
             f"velocity_m_s = [{vx}, 0.0, 0.0]",
             f"phi = {phi}",
             'material = "carbobead_cp"',
             f'distribution = "{dist}"',
         ]
         if periodic:
-            lines.append(f"period_s = {INSERT_PERIOD_S}          # calibrated at 23 C, see docs")
+            if "period" in f:
+                lines.append(f"period_s = {f['period']}          # the 23 C calibration with LIGGGHTS's CDT form (session 20-21), see docs")
+            else:
+                lines.append(f"period_s = {INSERT_PERIOD_S}          # calibrated at 23 C, see docs")
     path = os.path.join(HERE, f"{fid}_{T}C.toml")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
@@ -230,3 +323,5 @@ for fid in ("full", "quick", "warm"):
         write(fid, T)
 for T in (23, 800):
     write("check_wide", T)
+    write("check_halfwidth", T)
+    write("check_spread", T)
