@@ -92,9 +92,9 @@ add_test(NAME chapter3_full_geometry_first_500_steps
           --overwrite --quiet --set run.duration_s=1e-5 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
 set_tests_properties(chapter3_full_geometry_first_500_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300)
 # The spreading check of the Chapter 3 strip (cases/incline_hightemp/check_spread_800C.toml, session
-# 22) for its first 12 ms. Its first form, with the inlet's resin side wall at E / 1e4 (0.28 MPa),
-# stopped itself at t = 8.25 ms (a sphere pressed 5.1% of a radius into that wall); the wall is now
-# stiffened 100x (resin_quick, as the hopper's), and the run stops itself (exit 4) if that comes back.
+# 22) for its first 12 ms. Its first form, with a resin side wall at E / 1e4 (0.28 MPa) along its
+# 3.175 mm inlet channel, stopped itself at t = 8.25 ms (a sphere pressed 5.1% of a radius into that
+# wall); the run stops itself (exit 4) if anything like it comes back.
 add_test(NAME chapter3_spread_check_first_12ms
   COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/incline_hightemp/check_spread_800C.toml --out ${CMAKE_BINARY_DIR}/ch3_spread_first_steps
           --overwrite --quiet --set run.duration_s=0.012 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)

@@ -76,11 +76,11 @@ def fidelity(name):
                          "E/1e4, first 80 mm of the plane, 5 s")
     if name == "check_spread":
         # The cheap form of check_halfwidth (session 22): the quick strip's 3.175 mm inlet channel,
-        # bounded by the resin side wall to x = L1 as in the thesis, and beyond it a lane that lets
+        # bounded by a side wall to x = L1 as in the thesis, and beyond it a lane that lets
         # the flow spread sideways by the thesis's ratio, half width / inlet half width = 40.0 /
-        # 25.4 (Table 3.6), so the lane is 1.825 mm. Both long sides are frictionless walls (the
-        # symmetry material): the thesis's alumina side wall B would add friction, which is not the
-        # effect tested here. E/1e4, the first 80 mm of the plane, 3.5 s: the first second of the
+        # 25.4 (Table 3.6), so the lane is 1.825 mm. Every side wall is frictionless (the symmetry
+        # material): the thesis's alumina wall B and resin channel wall would add friction, which is
+        # not the effect tested here. E/1e4, the first 80 mm of the plane, 3.5 s: the first second of the
         # 800 C steady state (from about 2.5 s) against the quick strip's seeds.
         return dict(E_scale=1e-4, dt=1.5e-6, duration=3.5, L2=0.080, strip=False, spread=True, strip_w=STRIP_W,
                     period=CALIBRATED_PERIOD_S,
@@ -199,11 +199,18 @@ def write(fid, T):
         f"edge2_m = [{x_end - 0.040 + 0.005:.4f}, 0.0, 0.0]",
         "",
     ]
-    # The resin inlet side wall at E/1e4 is 0.28 MPa: in the first check_spread try (session 22) the
-    # bed's lateral push pressed a sphere into it by 5.1% of a radius at t = 8 ms, past the 5% alarm,
-    # as the hopper's resin walls did (cases/hopper/make_cases.py). Stiffened 100x, as there; the
-    # back wall stays the strip's resin, so that the inlet's back matches the runs compared with.
+    # The resin inlet side wall at E/1e4 is 0.28 MPa, 35x softer than the spheres. In the first
+    # check_spread try (session 22; a resin side wall along its 3.175 mm channel) the bed pressed a
+    # sphere into it by 5.1% of a radius at t = 8 ms, past the 5% alarm, as the hopper's resin walls
+    # did (cases/hopper/make_cases.py). check_halfwidth's first 12 ms stay below the alarm with the
+    # resin's own stiffness too, so there the 100x stiffening (as the hopper's) is a precaution for
+    # its 5 s. The back wall stays the strip's resin, so that the inlet's back matches the strip's.
     side_resin = "resin_quick" if f["E_scale"] < 1.0 else "resin"
+    if f.get("spread"):
+        # check_spread's channel is 3.175 mm (8 diameters) wide, so a side wall with the resin's mu_s
+        # 0.80 would brake it 8x more than the thesis's 25.4 mm channel is braked: frictionless
+        # instead, so that the spreading is the one change from the strip.
+        side_resin = "symmetry"
     if f.get("spread"):
         lines += [
         "[[wall]]",
@@ -223,7 +230,7 @@ def write(fid, T):
         "normal = [0.0, 0.0, -1.0]",
         "",
         "[[wall]]",
-        'name = "resin_inlet_side"',
+        'name = "channel_side_wall"          # frictionless, where the thesis has the resin inlet side wall',
         'type = "rectangle"',
         f'material = "{side_resin}"',
         f"corner_m = [0.046, {y0}, 0.0144]",
