@@ -118,6 +118,22 @@ def first_fill_mass_kg():
     return m
 
 
+def inlet_side_wall(name, material, y0, L1):
+    """The side wall of the inlet channel, z = 0.0144 m from x = 0.046 m to L1 (the resin plane of
+    section 3.3's inlet), as case-file lines; `name` is the quoted name and any comment."""
+    return [
+        "[[wall]]",
+        f"name = {name}",
+        'type = "rectangle"',
+        f'material = "{material}"',
+        f"corner_m = [0.046, {y0}, 0.0144]",
+        "# normal = edge1 x edge2 = +z, towards the inlet channel (walls are one-sided)",
+        f"edge1_m = [{L1 - 0.046:.4f}, 0.0, 0.0]",
+        "edge2_m = [0.0, 0.030, 0.0]",
+        "",
+    ]
+
+
 def write(fid, T):
     f = fidelity(fid)
     TK = T + 273.15
@@ -229,16 +245,8 @@ def write(fid, T):
         f"origin_m = [0.0, 0.0, {z1:.6f}]",
         "normal = [0.0, 0.0, -1.0]",
         "",
-        "[[wall]]",
-        'name = "channel_side_wall"          # frictionless, where the thesis has the resin inlet side wall',
-        'type = "rectangle"',
-        f'material = "{side_resin}"',
-        f"corner_m = [0.046, {y0}, 0.0144]",
-        "# normal = edge1 x edge2 = +z, towards the inlet channel (walls are one-sided)",
-        f"edge1_m = [{L1 - 0.046:.4f}, 0.0, 0.0]",
-        "edge2_m = [0.0, 0.030, 0.0]",
-        "",
-        ]
+        ] + inlet_side_wall('"channel_side_wall"          # frictionless, where the thesis has the resin inlet side wall',
+                            side_resin, y0, L1)
     if not f["strip"] and not f.get("spread"):
         lines += [
         "[[wall]]",
@@ -256,16 +264,7 @@ def write(fid, T):
         "origin_m = [0.0, 0.0, 0.0398]",
         "normal = [0.0, 0.0, -1.0]",
         "",
-        "[[wall]]",
-        'name = "resin_inlet_side"',
-        'type = "rectangle"',
-        f'material = "{side_resin}"',
-        f"corner_m = [0.046, {y0}, 0.0144]",
-        "# normal = edge1 x edge2 = +z, towards the inlet channel (walls are one-sided)",
-        f"edge1_m = [{L1 - 0.046:.4f}, 0.0, 0.0]",
-        "edge2_m = [0.0, 0.030, 0.0]",
-        "",
-        ]
+        ] + inlet_side_wall('"resin_inlet_side"', side_resin, y0, L1)
     lines += [
         "[[wall]]",
         'name = "resin_inlet_back"',
