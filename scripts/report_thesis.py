@@ -284,7 +284,10 @@ if inc:
     lines += ["", "![Figure 3.7 form: mass out against time, one line per seed](figure3_7_mass_out_quick.png)", "",
               "beta_0 is not compared: the quick plane is 80 mm long against the thesis's 246.3 mm, and the plane's holdup "
               "(which sets beta_0) scales with its length. Maps (Figures 3.8-3.12): `gransol plot DIR` per run; the strip is "
-              "3.175 mm wide, under one 3.7 mm cell, so they are profiles along x.", ""]
+              "3.175 mm wide, under one 3.7 mm cell, so they are profiles along x.", "",
+              "Where the 800 C and 200-400 C disagreements lie (the inlet's refill per top-up, `scripts/insertion_fill.py`; the "
+              "strip's missing lateral spreading, `cases/incline_hightemp/check_spread_800C.toml`): docs/cases/incline_hightemp.md, "
+              "\"Session 22\".", ""]
     json.dump(inc, open(os.path.join(OUT, "incline_quick.json"), "w"), indent=1)
 else:
     lines += ["Not run: pass `--incline DIR` with runs named `<T>C_P<period>[_s<seed>]` (see docs/cases/incline_hightemp.md).", ""]
