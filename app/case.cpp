@@ -74,8 +74,8 @@ static void apply_override(toml::value& root, const std::string& ov) {
   std::string key = ov.substr(0, eq), val = ov.substr(eq + 1);
   std::istringstream ss("x = " + val);
   toml::value parsed;
-  try { materials::require_utf8(ov, "--set"); } catch (const materials::TomlTextError& e) { throw CaseError(e.what()); }
-  try { parsed = toml::parse(ss, "--set"); } catch (const std::exception& e) {
+  try { materials::require_utf8(ov, kSetSourceName); } catch (const materials::TomlTextError& e) { throw CaseError(e.what()); }
+  try { parsed = toml::parse(ss, kSetSourceName); } catch (const std::exception& e) {
     throw CaseError("--set '" + ov + "': value is not a TOML literal: " + e.what());
   }
   const auto parts = split_key(key);

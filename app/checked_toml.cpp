@@ -35,9 +35,9 @@ std::string Section::where(const std::string& k) const {
   os << file_;
   if (has(k)) {
     const auto loc = v_->at(k).location();
-    // A value given on the command line (app/case.cpp apply_override parses it as a one-line
-    // TOML text named "--set") has no line in the case file: say where it came from instead.
-    if (loc.file_name() == "--set") os << " (the value given by --set)";
+    // A value given on the command line (parsed as a one-line TOML text named kSetSourceName) has
+    // no line in the case file: say where it came from instead.
+    if (loc.file_name() == kSetSourceName) os << " (the value given by --set)";
     else if (loc.line() > 0) os << ":" << loc.line();
   } else if (v_->location().line() > 0) {
     os << ":" << v_->location().line();

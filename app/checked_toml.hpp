@@ -9,6 +9,10 @@
 
 namespace gransol::app {
 
+// The source name a `--set section.key=value` is parsed under (app/case.cpp apply_override), so that
+// Section::where can tell a command-line value from a line of the case file.
+inline constexpr const char* kSetSourceName = "--set";
+
 struct CaseError : std::runtime_error { using std::runtime_error::runtime_error; };
 
 std::string nearest(const std::string& k, const std::vector<std::string>& known);

@@ -22,7 +22,7 @@ import tomllib
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import TABLE_3_9  # noqa: E402
+from run_series import TABLE_3_9, mass_out_curve  # noqa: E402
 
 
 def read_run(d):
@@ -30,14 +30,7 @@ def read_run(d):
         case = tomllib.load(fh)
     T_C = round(float(case["materials"]["temperature_K"]) - 273.15)
     scale = float(case.get("output", {}).get("mass_flow_scale", 1.0))
-    t, m = [], []
-    with open(os.path.join(d, "mass_out.csv"), newline="") as fh:
-        for row in csv.DictReader(fh):
-            t.append(float(row["t_s"]))
-            m.append(float(row["mass_kg"]))
-    order = np.argsort(t, kind="stable")
-    t = np.asarray(t)[order]
-    m_g = np.cumsum(np.asarray(m)[order]) * 1e3 * scale
+    t, m_g = mass_out_curve(d, scale)
     ts_rows = list(csv.DictReader(open(os.path.join(d, "timeseries.csv"))))
     t_end = float(ts_rows[-1]["t_s"])
     return T_C, t, m_g, t_end

@@ -12,7 +12,7 @@ Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out DIR
 import glob, json, os, sys
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import roi_series, mean_sd, stiffness_check_lines, steady_section, TABLE_3_9, TABLE_3_10, EXPERIMENT_G_S  # noqa: E402
+from run_series import mass_out_curve, roi_series, mean_sd, stiffness_check_lines, steady_section, TABLE_3_9, TABLE_3_10, EXPERIMENT_G_S  # noqa: E402
 
 import argparse
 ap = argparse.ArgumentParser()
@@ -270,13 +270,10 @@ if inc:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import csv
     fig, ax = plt.subplots(figsize=(5, 4))
     for ci, T in enumerate(inc):
         for si, x in enumerate(inc[T]["runs"]):
-            rows = sorted(csv.DictReader(open(os.path.join(x["dir"], "mass_out.csv"))), key=lambda r: float(r["t_s"]))
-            t = np.array([float(r["t_s"]) for r in rows])
-            m = np.cumsum([float(r["mass_kg"]) for r in rows]) * 1e3 * x["mass_flow_scale"]
+            t, m = mass_out_curve(x["dir"], x["mass_flow_scale"])
             keep = t <= (args.incline_until or np.inf)
             ax.plot(t[keep], m[keep], color=f"C{ci}", lw=1.2 if si == 0 else 0.7, label=f"{T} C" if si == 0 else None)
     ax.set_xlabel("t, s"); ax.set_ylabel("mass out (full width), g"); ax.legend()

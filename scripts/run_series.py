@@ -59,6 +59,17 @@ def roi_series(d, x0, x1):
     return out
 
 
+def mass_out_curve(d, scale=1.0):
+    """A run's cumulative mass out, from its mass_out.csv (one row per particle that left): exit
+    times in s, sorted (stable), and the mass out by each, in g times `scale` (the case's
+    output.mass_flow_scale for the full width). The form of the thesis's Figure 3.7."""
+    import csv
+    with open(os.path.join(d, "mass_out.csv"), newline="") as fh:
+        rows = sorted(csv.DictReader(fh), key=lambda r: float(r["t_s"]))
+    t = np.array([float(r["t_s"]) for r in rows])
+    return t, np.cumsum([float(r["mass_kg"]) for r in rows]) * 1e3 * scale
+
+
 def mean_sd(v):
     """[mean, sample sd (None for one value), n] of the finite values of v, or None if there are none"""
     v = np.asarray([x for x in v if x is not None and np.isfinite(x)], dtype=float)
