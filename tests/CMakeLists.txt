@@ -30,6 +30,10 @@ set_tests_properties(steady_seeds_resumes_stopped_runs PROPERTIES PASS_REGULAR_E
 add_test(NAME insertion_fill_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_insertion_fill.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/insertion_fill_check)
 set_tests_properties(insertion_fill_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all insertion_fill checks passed")
+# scripts/window_rates.py (mass-out and inflow rates over fixed windows, mean +- sd over seeds) on run directories written by hand.
+add_test(NAME window_rates_on_synthetic_runs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_window_rates.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/window_rates_check)
+set_tests_properties(window_rates_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all window_rates checks passed")
 # scripts/figure3_7.py (Figure 3.7's form with the thesis's slopes) on two run directories written by hand.
 add_test(NAME figure3_7_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_figure3_7.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/figure3_7_check)
