@@ -330,4 +330,7 @@ for fid in ("full", "quick", "warm"):
 for T in (23, 800):
     write("check_wide", T)
     write("check_halfwidth", T)
+# check_spread at every temperature (session 23): its 23 and 800 C runs moved 800 C by 16 points
+# and 23 C by none, so the 200-600 C rows are to be measured on it too
+for T in T_C:
     write("check_spread", T)
