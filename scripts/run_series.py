@@ -312,6 +312,49 @@ def calibrated_figure_name(form, period):
     return f"figure3_7_{form}_P{period:g}.png"
 
 
+SPREAD_JSON = "incline_spread.json"  # scripts/window_rates.py --json output, beside the report
+GEOMETRY_NAMES = {"quick": "strip (quick form)", "check_spread": "check_spread (lane beyond L1)"}
+
+
+def spread_lines(spread):
+    """The report's lines for the lateral-spreading check (docs/cases/incline_hightemp.md, sessions
+    22-23): per geometry and temperature, the outflow and inflow over one fixed window (mean +- sd
+    over the seeds, scripts/window_rates.py), and the change against 23 C of the same geometry
+    (+- its standard error where both have 2 or more seeds) beside the thesis's Table 3.9 change.
+    `spread` is window_rates.py's JSON ({"rows", "groups"})."""
+    groups = []
+    for g in spread["groups"]:
+        m = re.match(r"incline_hightemp_(\w+?)_(\d+)C$", g["case"] or "")
+        if m and m.group(1) in GEOMETRY_NAMES:
+            groups.append((m.group(1), int(m.group(2)), g))
+    if not groups:
+        return []
+    span = spread["rows"][0]["span_s"]
+    b1 = {T: v[0] for T, v in TABLE_3_9.items()}
+    lines = [f"**The lateral-spreading check** (mass out and in over {span[0]:g}-{span[1]:g} s, full width, g/s; "
+             "mean +- sd over the seeds (n); one window for every run, since the slow 800 C runs have no steady onset; "
+             "`scripts/window_rates.py --json docs/report/" + SPREAD_JSON + "`, docs/cases/incline_hightemp.md "
+             "\"check_spread\"):", "",
+             "| geometry | T, C | period, s | seeds | out, g/s | in, g/s | change vs 23 C (same geometry) | thesis change |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    ref = {(geo, tuple(g["period_s"])): g for geo, T, g in groups if T == 23}
+    for geo, T, g in sorted(groups, key=lambda x: (list(GEOMETRY_NAMES).index(x[0]), x[1])):
+        (mo, so), (mi, si), n = g["out_span_kg_s"], g["in_span_kg_s"], g["n"]
+        cell = lambda m, s: f"{m * 1e3:.2f}" + (f" +- {s * 1e3:.2f}" if s is not None else "") + f" ({n})"
+        r = ref.get((geo, tuple(g["period_s"])))
+        change = "-"
+        if T != 23 and r is not None:
+            (m0, s0), n0 = r["out_span_kg_s"], r["n"]
+            change = f"{(mo / m0 - 1) * 100:+.1f}%"
+            if so is not None and s0 is not None:
+                se = (mo / m0) * np.sqrt((so / mo) ** 2 / n + (s0 / m0) ** 2 / n0) * 100
+                change += f" +- {se:.1f}"
+        thesis = f"{(b1[T] / b1[23] - 1) * 100:+.1f}%" if T != 23 and T in b1 else "-"
+        lines.append(f"| {GEOMETRY_NAMES[geo]} | {T} | {' '.join(f'{p:g}' for p in g['period_s'])} | "
+                     f"{','.join(map(str, g['seeds']))} | {cell(mo, so)} | {cell(mi, si)} | {change} | {thesis} |")
+    return lines
+
+
 def steady_section(long_runs, figures_dir=None):
     """The report's lines for the runs taken past 2.5 s: their table, then per form of CDT's torque
     (docs/contact_models.md; the shear-plane form's runs first, without a heading when they are the
@@ -355,4 +398,10 @@ def steady_section(long_runs, figures_dir=None):
         pe = period_effect_lines(runs)
         if pe:
             lines += [""] + pe
+    if figures_dir is not None and os.path.exists(os.path.join(figures_dir, SPREAD_JSON)):
+        import json
+        with open(os.path.join(figures_dir, SPREAD_JSON)) as fh:
+            sp = spread_lines(json.load(fh))
+        if sp:
+            lines += [""] + sp
     return lines

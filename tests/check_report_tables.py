@@ -199,6 +199,35 @@ check("warm table: changes vs 23 C, warm (3/13 - 1) and quick (15/13 - 1) and Ta
       and wrow[400][9] == "+15.4%" and wrow[400][10] == "+15.6%" and wrow[23][8] == "-")
 check("warm table: wall time in minutes", wrow[800][2] == "15.0")
 
+# The lateral-spreading table (run_series.spread_lines) from a window_rates.py JSON written by hand:
+# strip 23 C seeds at 12 and 14 g/s (mean 13, sd 1.414), strip 800 C at 6.5 (one seed), check_spread
+# 23 C at 12 and 800 C at 7.5 and 8.5 (sd 0.707); an unknown case name is left out.
+def grp(case, seeds, outs, ins):
+    ms = lambda v: [sum(v) / len(v), (math.sqrt(sum((x - sum(v) / len(v)) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else None)]
+    return {"case": case, "period_s": [0.0415], "seeds": seeds, "n": len(seeds), "out_kg_s": [],
+            "out_span_kg_s": ms([x * 1e-3 for x in outs]), "in_span_kg_s": ms([x * 1e-3 for x in ins])}
+sp = {"rows": [{"span_s": [2.5, 3.5]}],
+      "groups": [grp("incline_hightemp_check_spread_800C", [1, 2], [7.5, 8.5], [8.0, 8.0]),
+                 grp("incline_hightemp_quick_23C", [1, 2], [12.0, 14.0], [13.0, 13.0]),
+                 grp("incline_hightemp_quick_800C", [1], [6.5], [6.0]),
+                 grp("incline_hightemp_check_spread_23C", [1], [12.0], [12.5]),
+                 grp("other_case", [1], [1.0], [1.0])]}
+sl = rs.spread_lines(sp)
+srow = [[c.strip() for c in l.split("|")[1:-1]] for l in sl if l.startswith("| ") and l[2] in "sc"]
+check("spread table: four rows, strip first, by temperature", [(r[0].split()[0], r[1]) for r in srow] ==
+      [("strip", "23"), ("strip", "800"), ("check_spread", "23"), ("check_spread", "800")])
+check("spread table: mean +- sd (n) over 2.5-3.5 s", srow[0][4] == "13.00 +- 1.41 (2)" and srow[3][4] == "8.00 +- 0.71 (2)"
+      and srow[1][4] == "6.50 (1)" and "2.5-3.5 s" in sl[0])
+check("spread table: change against the same geometry's 23 C (6.5/13 - 1; 8/12 - 1) and no se with one seed",
+      srow[1][6] == "-50.0%" and srow[3][6] == "-33.3%")
+# se of 8/13: (8/13) sqrt((0.707/8)^2/2 + (1.414/13)^2/2) = 0.0609 -> with the strip's 23 C it would be 6.1; here the
+# spread 23 C has one seed, so no se; give check_spread 23 C two seeds to see it
+sp["groups"][3] = grp("incline_hightemp_check_spread_23C", [1, 2], [12.0, 14.0], [12.5, 12.5])
+srow = [[c.strip() for c in l.split("|")[1:-1]] for l in rs.spread_lines(sp) if l.startswith("| ") and l[2] in "sc"]
+check("spread table: change +- standard error from both seed spreads", srow[3][6] == "-38.5% +- 6.1")
+check("spread table: thesis change from Table 3.9 (3.94/6.34 - 1)", srow[3][7] == "-37.9%" and srow[2][7] == "-")
+check("spread table: nothing when no group is a known geometry", rs.spread_lines({"rows": [{"span_s": [0, 1]}], "groups": [grp("x", [1], [1.0], [1.0])]}) == [])
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
