@@ -499,6 +499,18 @@ void DemSystem::build_pairs() {
     part_pairs_[fill[pairs_[k].a]++] = uint32_t(2 * k);
     part_pairs_[fill[owner(pairs_[k].b)]++] = uint32_t(2 * k + 1);
   }
+  // Per local particle, the first and last block holding one of its pairs (kNoBlock: none). A
+  // particle whose blocks all fall in one thread's share of the pair loop is "interior" to that
+  // thread, which sums its contacts straight into its force as it evaluates them (compute_forces).
+  part_block_lo_.assign(nl, kNoBlock);
+  part_block_hi_.assign(nl, 0);
+  for (size_t k = 0; k < np; ++k) {
+    const uint32_t bl = uint32_t(k / kBlockPairs);
+    for (const uint32_t i : {pairs_[k].a, owner(pairs_[k].b)}) {
+      part_block_lo_[i] = std::min(part_block_lo_[i], bl);
+      part_block_hi_[i] = std::max(part_block_hi_[i], bl);
+    }
+  }
   // Front pairs count as touching at the "last evaluation": the first evaluation clears those it
   // finds apart. The tail is apart at this build; rebuild() clears its history (restored by key),
   // restore_lists() flags the tail pairs whose history it restores.
@@ -626,14 +638,54 @@ void DemSystem::compute_forces() {
   // records it wrote, which stay in its cache. The shares are re-cut from the threads' measured
   // times (balanced_split.hpp); which thread evaluates a block never changes its results.
   pair_split_.prepare(nblocks, omp_get_max_threads());
+  particle_split_.prepare(nl, omp_get_max_threads());
+  // Where each contact's result goes. The thread whose share of blocks holds every pair of a
+  // particle (an "interior" particle, most of them) adds the contacts straight into its force and
+  // torque as it evaluates them; only a particle with pairs in two threads' shares is "gathered":
+  // its contacts write per-pair records that the per-particle loop sums. Both sum a particle's
+  // contacts in one fixed order, its front pairs then its tail pairs, each in pair order (the
+  // order of its CSR entries, build_pairs), starting from gravity and drag: a thread evaluates
+  // its blocks' fronts, then their tails. So which particles are gathered (set by the shares,
+  // re-cut from measured times) changes no bit of any result, and one thread gathers none. This
+  // saves the records' writes and the gather's reads for all but the particles at the shares'
+  // edges (docs/performance.md, session 23).
+  part_gathered_.resize(nl);
+  block_thread_.resize(nblocks);
+  unsigned char* __restrict gath = part_gathered_.data();
+  int* __restrict bthr = block_thread_.data();
+  const uint32_t* __restrict blo = part_block_lo_.data();
+  const uint32_t* __restrict bhi = part_block_hi_.data();
+  const uint32_t* __restrict gown = ghost_owner_.data();
+  const uint32_t* __restrict front_end = block_front_end_.data();
+  Vec3* __restrict F = p.force.data();
+  Vec3* __restrict Tq = p.torque.data();
+  const Vec3 grav = settings.gravity;
+  const double drag_mu = settings.drag_viscosity, drag_rho = settings.drag_gas_density;
 #pragma omp parallel if (n_active > kMinParallel)
   {
   const int pair_tid = omp_get_thread_num(), pair_team = omp_get_num_threads();
   const BalancedSplit::Range pair_share = pair_split_.range(pair_tid, pair_team);
+  for (size_t bl = pair_share.lo; bl < pair_share.hi; ++bl) bthr[bl] = pair_tid;
+#pragma omp barrier
+  {
+    // In the particle loops' shares (the first half-kick's and the per-particle loop's), so that a
+    // particle's force stays in the cache of the thread that kicks it.
+    const BalancedSplit::Range ps = particle_split_.range(pair_tid, pair_team);
+    for (size_t i = ps.lo; i < ps.hi; ++i) {
+      Vec3 f = grav * m[i];
+      if (drag_mu > 0) f += drag_force_schiller_naumann(v[i], 2.0 * R[i], drag_mu, drag_rho);
+      F[i] = f;
+      Tq[i] = Vec3{0, 0, 0};
+      gath[i] = blo[i] != kNoBlock && bthr[blo[i]] != bthr[bhi[i]];
+    }
+  }
+#pragma omp barrier
   const double pair_t0 = omp_get_wtime();
+  for (int part = 0; part < 2; ++part)  // the share's fronts, then its tails (the summation order)
   for (size_t bl = pair_share.lo; bl < pair_share.hi; ++bl) {
-   for (size_t k0 = bl * kBlockPairs; k0 < act_end[bl]; k0 += kChunkPairs) {
-    const size_t k1 = std::min<size_t>(act_end[bl], k0 + kChunkPairs);
+   const size_t kb = part == 0 ? bl * kBlockPairs : front_end[bl], ke = part == 0 ? front_end[bl] : act_end[bl];
+   for (size_t k0 = kb; k0 < ke; k0 += kChunkPairs) {
+    const size_t k1 = std::min<size_t>(ke, k0 + kChunkPairs);
     uint32_t touching[kChunkPairs];
     unsigned char is_touching[kChunkPairs], opened[kChunkPairs];
     const int nk = int(k1 - k0);
@@ -657,7 +709,6 @@ void DemSystem::compute_forces() {
         const size_t k = k0 + q;
         shear[k] = Vec3{};
         if constexpr (kRollHistory) roll[k] = Vec3{};
-        po[k] = PairOut{};
         od[k] = 0;
         ofn[k] = 0;
       }
@@ -697,7 +748,12 @@ void DemSystem::compute_forces() {
       contact_force_batch<RM, kLanes>(bt, dt, limit, cdt_tw, epsd2_tw);
       for (int l = 0; l < nv; ++l) {
         const uint32_t k = touching[s0 + l];
-        po[k] = PairOut{{bt.Fx[l], bt.Fy[l], bt.Fz[l]}, {{bt.Tix[l], bt.Tiy[l], bt.Tiz[l]}, {bt.Tjx[l], bt.Tjy[l], bt.Tjz[l]}}};
+        const uint32_t a = la[l], b = lb[l] < nl ? lb[l] : gown[lb[l] - nl];  // a ghost's force goes to its owner
+        const Vec3 Fk{bt.Fx[l], bt.Fy[l], bt.Fz[l]}, Ti{bt.Tix[l], bt.Tiy[l], bt.Tiz[l]}, Tj{bt.Tjx[l], bt.Tjy[l], bt.Tjz[l]};
+        if (gath[a] | gath[b]) po[k] = PairOut{Fk, {Ti, Tj}};
+        // The gather's arithmetic exactly (add_pair below): f + F * 1 on side a, f + F * -1 on side b.
+        if (!gath[a]) { F[a] += Fk; Tq[a] += Ti; }
+        if (!gath[b]) { F[b] += Fk * (-1.0); Tq[b] += Tj; }
         od[k] = bt.delta[l];
         ofn[k] = bt.Fn[l];
         shear[k] = {bt.sx[l], bt.sy[l], bt.sz[l]};
@@ -711,25 +767,21 @@ void DemSystem::compute_forces() {
   }
   pair_split_.rebalance();
 
-  // Per particle: gather pair results in a fixed order, add walls and gravity, second half-kick.
+  // Per particle: gather the pair results of a gathered particle in its fixed order, add walls,
+  // second half-kick.
   const uint32_t* __restrict off = part_off_.data();
   const uint32_t* __restrict pp = part_pairs_.data();
-  const uint32_t* __restrict mid = part_mid_.data();
   const uint32_t* __restrict woff = wall_off_.data();
   const uint32_t* __restrict welem = wall_elem_.data();
   const WallElement* walls_p = walls.data();
   const double* wcn = wall_compl_n.data();
   const double* wct = wall_compl_t.data();
-  Vec3* __restrict F = p.force.data();
-  Vec3* __restrict Tq = p.torque.data();
-  const Vec3 grav = settings.gravity;
   const bool kick = do_kick_;
   const double h = 0.5 * dt;
   Vec3* __restrict vv = p.vel.data();
   Vec3* __restrict ww = p.omega.data();
   const double* im = p.inv_mass.data();
   const double* iI = p.inv_inertia.data();
-  const double drag_mu = settings.drag_viscosity, drag_rho = settings.drag_gas_density;
   // The wall candidates' closest points live in per-thread scratch, max_wall_candidates_ (counted
   // by build_walls) per thread, grown here only when the candidates or the team grew: declared in
   // the loop as a 32-entry array, they were cleared for every particle with a wall candidate, 768
@@ -752,22 +804,20 @@ void DemSystem::compute_forces() {
   const BalancedSplit::Range share = particle_split_.range(tid, team);
   const double t0 = omp_get_wtime();
   for (size_t i = share.lo; i < share.hi; ++i) {
-    Vec3 f = grav * m[i];
-    if (drag_mu > 0) f += drag_force_schiller_naumann(v[i], 2.0 * R[i], drag_mu, drag_rho);
-    Vec3 tq{0, 0, 0};
-    // Branch-free over the front: the partner side (bit 0 of the entry) picks the sign of F and
-    // which torque; f + (-1 * F) is bitwise f - F. Over the tail the flag skips pairs apart: most
-    // tail pairs are, so the branch predicts well (a test on every entry did not, session 6).
-    const auto add_pair = [&](uint32_t e) {
-      const uint32_t k = e >> 1, side = e & 1u;
-      const PairOut& o = po[k];
-      f += o.F * (1.0 - 2.0 * double(side));
-      tq += o.T[side];
-    };
-    const uint32_t qm = mid[i], q1 = off[i + 1];
-    for (uint32_t q = off[i]; q < qm; ++q) add_pair(pp[q]);
-    for (uint32_t q = qm; q < q1; ++q)
-      if (tf[pp[q] >> 1]) add_pair(pp[q]);  // unflagged: apart, or past its block's active end
+    Vec3 f = F[i], tq = Tq[i];  // gravity, drag and, unless gathered, the contacts (the pair loop)
+    if (gath[i]) {
+      // The partner side (bit 0 of the entry) picks the sign of F and which torque; the flag skips
+      // pairs apart (or past their block's active end), whose records are not written. Few
+      // particles take this branch, so its mispredictions (session 6) no longer matter.
+      const auto add_pair = [&](uint32_t e) {
+        const uint32_t k = e >> 1, side = e & 1u;
+        const PairOut& o = po[k];
+        f += o.F * (1.0 - 2.0 * double(side));
+        tq += o.T[side];
+      };
+      for (uint32_t q = off[i], q1 = off[i + 1]; q < q1; ++q)
+        if (tf[pp[q] >> 1]) add_pair(pp[q]);
+    }
     const uint32_t c0 = woff[i], c1 = woff[i + 1];
     if (c1 > c0) {
       // Closest points first, then one contact per dedup group: faces win over edges/vertices; among

@@ -229,6 +229,13 @@ private:
   // Per local particle: the pairs it takes part in (CSR); entry = pair index * 2 + (0 if a, 1 if b)
   std::vector<uint32_t> part_off_, part_pairs_;
   std::vector<uint32_t> part_mid_;  // per local particle: its first entry of a tail pair
+  // Per local particle: the first and last block of the list holding one of its pairs (build_pairs;
+  // kNoBlock: it has none), and whether it is summed by the gather this step (its blocks lie in two
+  // threads' shares) or straight in the pair loop (compute_forces).
+  static constexpr uint32_t kNoBlock = 0xffffffffu;
+  std::vector<uint32_t> part_block_lo_, part_block_hi_;
+  std::vector<unsigned char> part_gathered_;
+  std::vector<int> block_thread_;  // per block: the thread whose share holds it this step
   // The list's blocks (build_pairs): pairs [bl B, (bl + 1) B) with B = kBlockPairs, front first
   static constexpr size_t kBlockPairs = 2048;
   std::vector<double> pair_gap_;    // m, per pair: gap at the last build (-1: touching, the front)
