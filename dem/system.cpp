@@ -634,9 +634,9 @@ void DemSystem::compute_forces() {
   size_t n_active = 0;
   for (size_t bl = 0; bl < nblocks; ++bl) n_active += (block_active_end_[bl] = active_end(bl)) - bl * kBlockPairs;
   const uint32_t* act_end = block_active_end_.data();
-  // Blocks in contiguous shares per thread: each thread then sums (in the gather below) mostly the
-  // records it wrote, which stay in its cache. The shares are re-cut from the threads' measured
-  // times (balanced_split.hpp); which thread evaluates a block never changes its results.
+  // Blocks in contiguous shares per thread, so that most particles have all their pairs in one
+  // share (below). The shares are re-cut from the threads' measured times (balanced_split.hpp);
+  // which thread evaluates a block never changes its results.
   pair_split_.prepare(nblocks, omp_get_max_threads());
   particle_split_.prepare(nl, omp_get_max_threads());
   // Where each contact's result goes. The thread whose share of blocks holds every pair of a

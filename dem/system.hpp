@@ -221,14 +221,14 @@ private:
   // Pair list, its history, and per-pair results of the current step
   std::vector<PairEntry> pairs_;
   std::vector<Vec3> pair_shear_, pair_roll_;
-  // Per-pair results of this step, one record per pair: the gather reads a partner's record with
-  // one or two cache-line loads instead of three scattered ones.
+  // Per-pair results of this step, one record per pair, written only for pairs with a gathered
+  // partner (compute_forces): the gather reads a record with one or two cache-line loads.
   struct PairOut { Vec3 F; Vec3 T[2]; };  // force on a; torques on a (T[0]) and b (T[1])
   std::vector<PairOut> pair_out_;
   std::vector<double> pair_delta_, pair_fn_;
   // Per local particle: the pairs it takes part in (CSR); entry = pair index * 2 + (0 if a, 1 if b)
   std::vector<uint32_t> part_off_, part_pairs_;
-  std::vector<uint32_t> part_mid_;  // per local particle: its first entry of a tail pair
+  std::vector<uint32_t> part_mid_;  // per local particle: its first entry of a tail pair (lays out the CSR)
   // Per local particle: the first and last block of the list holding one of its pairs (build_pairs;
   // kNoBlock: it has none), and whether it is summed by the gather this step (its blocks lie in two
   // threads' shares) or straight in the pair loop (compute_forces).
