@@ -4,18 +4,13 @@ every 0.01 s (seed 1) or every 0.02 s (seed 2) on a strip scaled by 16, so the f
 over 1-2 s are 1.6 and 0.8 g/s, mean 1.2 g/s against the thesis's 2 beta_1 = 7.88 g/s at 800 C
 (Table 3.9); a third, stopped run is left out; a PNG is written; an anchor past the runs' end is refused.
 Usage: check_figure3_7.py SCRIPTS_DIR WORK_DIR"""
-import json, os, shutil, subprocess, sys
+import json, os, subprocess, sys
 
-scripts, work = sys.argv[1], sys.argv[2]
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-failures = []
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from script_checks import ScriptChecks  # noqa: E402
 
-
-def check(what, cond, detail=""):
-    if not cond:
-        failures.append(what)
-        print(f"FAILED: {what}\n{detail}")
+T = ScriptChecks("figure3_7")
+scripts, work, check = T.scripts, T.work, T.check
 
 
 def make_run(name, every, complete=True):
@@ -48,7 +43,4 @@ check("a run not completed: left out, and said", "800C_s3: not a completed run" 
 check("PNG written", os.path.exists(png) and os.path.getsize(png) > 1000, out)
 p = subprocess.run([sys.executable, os.path.join(scripts, "figure3_7.py"), a, "--out", png, "--anchor", "2.5"], capture_output=True, text=True)
 check("anchor past the end: refused", p.returncode != 0 and "not before" in p.stderr, p.stdout + p.stderr)
-if failures:
-    print(f"{len(failures)} figure3_7 check(s) failed")
-    sys.exit(1)
-print("all figure3_7 checks passed")
+T.finish()

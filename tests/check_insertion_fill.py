@@ -5,18 +5,13 @@ two periodic regions (capacities 0.5 x 1e-9 m^3 x 3000 kg/m^3 = 1.5 ug and 0.25 
 adding 2.0 ug until t = 0.1 s and 1.0 ug after; then the refusals (a period the timeseries cannot
 resolve, two periods, no periodic region, a non-number row), each naming the file.
 Usage: check_insertion_fill.py SCRIPTS_DIR WORK_DIR"""
-import json, os, shutil, subprocess, sys
+import json, os, subprocess, sys
 
-scripts, work = sys.argv[1], sys.argv[2]
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-failures = []
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from script_checks import ScriptChecks  # noqa: E402
 
-
-def check(what, cond, detail=""):
-    if not cond:
-        failures.append(what)
-        print(f"FAILED: {what}\n{detail}")
+T = ScriptChecks("insertion_fill")
+scripts, work, check = T.scripts, T.work, T.check
 
 
 CASE = """[run]
@@ -108,7 +103,4 @@ check("no periodic region: refused", rc == 2 and "no [[insert]] region with peri
 rc, out = run(make_run("bad_row", bad_row=20))
 check("a non-number row: refused naming file and line", rc == 2 and "bad_row/timeseries.csv:22" in out, out)
 
-if failures:
-    print(f"{len(failures)} insertion_fill check(s) failed")
-    sys.exit(1)
-print("all insertion_fill checks passed")
+T.finish()

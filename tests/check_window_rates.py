@@ -6,18 +6,13 @@ window edges fall between rows (linear interpolation is exact on a linear curve)
 at 5 mg/s. Scale 16 (the strip's full width). Then the refusals: a window past the run's end, a
 non-number row, times that do not increase, one seed given twice, a missing column.
 Usage: check_window_rates.py SCRIPTS_DIR WORK_DIR"""
-import json, math, os, shutil, subprocess, sys
+import json, math, os, subprocess, sys
 
-scripts, work = sys.argv[1], sys.argv[2]
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-failures = []
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from script_checks import ScriptChecks  # noqa: E402
 
-
-def check(what, cond, detail=""):
-    if not cond:
-        failures.append(what)
-        print(f"FAILED: {what}\n{detail}")
+T = ScriptChecks("window_rates")
+scripts, work, check = T.scripts, T.work, T.check
 
 
 def m_out(t, seed):
@@ -95,7 +90,4 @@ check("missing mass_out_kg column refused", r.returncode == 2 and "needs columns
 r = run(a, "--edges", "1.0", "0.5")
 check("decreasing edges refused", r.returncode == 2 and "increasing" in r.stderr, r.stderr)
 
-if failures:
-    print(f"{len(failures)} window_rates checks failed")
-    sys.exit(1)
-print("all window_rates checks passed")
+T.finish()
