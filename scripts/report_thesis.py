@@ -284,7 +284,7 @@ if inc:
               "3.175 mm wide, under one 3.7 mm cell, so they are profiles along x.", "",
               "Where the 800 C and 200-400 C disagreements lie (the inlet's refill per top-up, `scripts/insertion_fill.py`; the "
               "strip's missing lateral spreading, `cases/incline_hightemp/check_spread_800C.toml`): docs/cases/incline_hightemp.md, "
-              "\"Session 22\".", ""]
+              "\"Session 22\" and \"Session 23\" (three seeds: the 800 C gap is the spreading's, the 600 C one is not).", ""]
     json.dump(inc, open(os.path.join(OUT, "incline_quick.json"), "w"), indent=1)
 else:
     lines += ["Not run: pass `--incline DIR` with runs named `<T>C_P<period>[_s<seed>]` (see docs/cases/incline_hightemp.md).", ""]
