@@ -1,6 +1,6 @@
 """Shared readers of gransol run directories for the report scripts (report_thesis.py,
 check_sensitivity_stiffness.py). SI units: positions m, velocities m/s, times s."""
-import glob, os, re
+import glob, json, os, re
 import numpy as np
 
 # The thesis's Chapter 3 numbers the report compares with (half width, as printed).
@@ -399,7 +399,6 @@ def steady_section(long_runs, figures_dir=None):
         if pe:
             lines += [""] + pe
     if figures_dir is not None and os.path.exists(os.path.join(figures_dir, SPREAD_JSON)):
-        import json
         with open(os.path.join(figures_dir, SPREAD_JSON)) as fh:
             sp = spread_lines(json.load(fh))
         if sp:
