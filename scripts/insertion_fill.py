@@ -77,21 +77,34 @@ def events(times, mass_in):
     return [(times[k], mass_in[k] - mass_in[k - 1]) for k in range(1, len(times)) if mass_in[k] > mass_in[k - 1]]
 
 
-def read_timeseries(path):
-    times, mass_in = [], []
+def read_columns(path, names, increasing=None):
+    """The named columns of a run's timeseries.csv as lists of floats (one per row), in `names`'
+    order. A non-number is refused naming file and line; with `increasing` (a column name), so is
+    a row whose value there does not exceed the previous row's. Shared with window_rates.py."""
+    cols = [[] for _ in names]
     with open(path, newline="") as fh:
         rd = csv.DictReader(fh)
-        if rd.fieldnames is None or "t_s" not in rd.fieldnames or "mass_in_kg" not in rd.fieldnames:
-            raise InputError(f"{path}: needs columns t_s and mass_in_kg")
+        if rd.fieldnames is None or any(k not in rd.fieldnames for k in names):
+            raise InputError(f"{path}: needs columns {', '.join(names)}")
         for line, row in enumerate(rd, start=2):
             try:
-                times.append(float(row["t_s"]))
-                mass_in.append(float(row["mass_in_kg"]))
+                vals = [float(row[k]) for k in names]
             except (TypeError, ValueError):
-                raise InputError(f"{path}:{line}: t_s or mass_in_kg is not a number")
-    if len(times) < 2:
+                raise InputError(f"{path}:{line}: {' or '.join(names)} is not a number")
+            if increasing is not None and cols[0]:
+                c = names.index(increasing)
+                if vals[c] <= cols[c][-1]:
+                    raise InputError(f"{path}:{line}: {increasing} {vals[c]} does not increase (previous row {cols[c][-1]})")
+            for col, v in zip(cols, vals):
+                col.append(v)
+    if len(cols[0]) < 2:
         raise InputError(f"{path}: fewer than two rows")
-    return times, mass_in
+    return cols
+
+
+def read_timeseries(path):
+    """times (s) and cumulative inserted mass (kg)"""
+    return read_columns(path, ("t_s", "mass_in_kg"))
 
 
 def analyse(run_dir, t_from=None, t_to=None, library_path=LIBRARY):

@@ -23,39 +23,19 @@ Masses in kg, times in s; the printed tables in g/s (full width).
 A window beyond a run's last row is an error naming the run and its end time.
 """
 import argparse
-import csv
 import json
 import math
 import os
 import sys
 import tomllib
 
-
-class InputError(Exception):
-    pass
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from insertion_fill import InputError, read_columns  # noqa: E402  (one reader of timeseries.csv)
 
 
 def read_series(path):
-    """times (s), cumulative mass in and out (kg) from a run's timeseries.csv"""
-    t, m_in, m_out = [], [], []
-    with open(path, newline="") as fh:
-        rd = csv.DictReader(fh)
-        need = ("t_s", "mass_in_kg", "mass_out_kg")
-        if rd.fieldnames is None or any(k not in rd.fieldnames for k in need):
-            raise InputError(f"{path}: needs columns {', '.join(need)}")
-        for line, row in enumerate(rd, start=2):
-            try:
-                vals = [float(row[k]) for k in need]
-            except (TypeError, ValueError):
-                raise InputError(f"{path}:{line}: t_s, mass_in_kg or mass_out_kg is not a number")
-            if t and vals[0] <= t[-1]:
-                raise InputError(f"{path}:{line}: t_s {vals[0]} does not increase (previous row {t[-1]})")
-            t.append(vals[0])
-            m_in.append(vals[1])
-            m_out.append(vals[2])
-    if len(t) < 2:
-        raise InputError(f"{path}: fewer than two rows")
-    return t, m_in, m_out
+    """times (s), cumulative mass in and out (kg) from a run's timeseries.csv, times increasing"""
+    return read_columns(path, ("t_s", "mass_in_kg", "mass_out_kg"), increasing="t_s")
 
 
 def interpolate(t, m, at, where):
