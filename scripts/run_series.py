@@ -313,6 +313,10 @@ def calibrated_figure_name(form, period):
 
 
 SPREAD_JSON = "incline_spread.json"  # scripts/window_rates.py --json output, beside the report
+# scripts/long_run_table.py --json output for the check_spread runs, beside the report: their steady
+# Tables 3.9-3.10 (t_s, dm/m_in), kept apart from incline_long.json (the strip's) since both group by
+# the case's temperature
+SPREAD_LONG_JSON = "incline_spread_long.json"
 GEOMETRY_NAMES = {"quick": "strip (quick form)", "check_spread": "check_spread (lane beyond L1)"}
 
 
@@ -403,4 +407,20 @@ def steady_section(long_runs, figures_dir=None):
             sp = spread_lines(json.load(fh))
         if sp:
             lines += [""] + sp
+    if figures_dir is not None and os.path.exists(os.path.join(figures_dir, SPREAD_LONG_JSON)):
+        with open(os.path.join(figures_dir, SPREAD_LONG_JSON)) as fh:
+            lines += spread_steady_lines(json.load(fh), th)
     return lines
+
+
+def spread_steady_lines(spread_long, thesis):
+    """The report's steady-state Tables 3.9-3.10 for the check_spread runs (scripts/long_run_table.py's
+    JSON of them, at the calibrated period of LIGGGHTS's CDT form), in steady_change_lines's form,
+    under a heading; none when the JSON has no 23 C run at that period. `thesis`: steady_change_lines's
+    (beta_1, dm/m_in, t_s) dictionaries."""
+    runs = {k: e for k, e in spread_long.items() if "check_spread" in e["case"]}
+    steady = steady_change_lines(runs, *thesis, period=CALIBRATED_PERIOD_S["liggghts"])
+    if not steady:
+        return []
+    return ["", "**The check_spread runs at steady state** (the lane beyond L1; `scripts/long_run_table.py --until 2.5 --json docs/report/"
+            + SPREAD_LONG_JSON + "`; a run whose dm/m_in is well below 0 still fills its lane, and its outflow is a lower bound):", ""] + steady

@@ -228,6 +228,35 @@ check("spread table: change +- standard error from both seed spreads", srow[3][6
 check("spread table: thesis change from Table 3.9 (3.94/6.34 - 1)", srow[3][7] == "-37.9%" and srow[2][7] == "-")
 check("spread table: nothing when no group is a known geometry", rs.spread_lines({"rows": [{"span_s": [0, 1]}], "groups": [grp("x", [1], [1.0], [1.0])]}) == [])
 
+# The check_spread runs' steady table (run_series.spread_steady_lines, read by steady_section from
+# incline_spread_long.json beside the report): check_spread 23 C seeds 1-2 at 12 and 13 g/s, 600 C
+# seed 1 at 11.7 still filling (dm/m_in -7.0%), a strip run and a run at another period left out;
+# change 11.7 / 12.5 - 1 = -6.4%, no se with one 600 C seed.
+lig = lambda e: dict(e, cdt_normalisation="liggghts", insertion_period_s=rs.CALIBRATED_PERIOD_S["liggghts"])
+spl = {"/s/23C": lig(run("incline_hightemp_check_spread_23C", 1, 12.0, 1.6, 1.6, 0.5, [(2.0, 12.0)])),
+       "/s/23C_s2": lig(run("incline_hightemp_check_spread_23C", 2, 13.0, 1.6, 1.6, -0.5, [(2.0, 13.0)])),
+       "/s/600C": lig(run("incline_hightemp_check_spread_600C", 1, 11.7, 1.8, None, -7.0, [(2.0, 11.7)], inflow=13.0)),
+       "/s/800C_strip": lig(run("incline_hightemp_quick_800C", 1, 1.0, 1.8, None, 0.0, [(2.0, 1.0)])),
+       "/s/800C_P0.03": dict(run("incline_hightemp_check_spread_800C", 1, 2.0, 1.8, None, 0.0, [(2.0, 2.0)]),
+                             insertion_period_s=0.03)}
+th = ({T: b for T, (b, _) in rs.TABLE_3_9.items()}, {T: d for T, (_, d) in rs.TABLE_3_10.items()},
+      {T: t for T, (t, _) in rs.TABLE_3_10.items()})
+ssl = rs.spread_steady_lines(spl, th)
+srow = rows_in(ssl, 0, len(ssl))
+check("spread steady table: check_spread runs at the calibrated period only", sorted(srow) == [23, 600]
+      and any(l.startswith("**The check_spread runs at steady state") for l in ssl))
+check("spread steady table: 23 C mean +- sd (12.5 +- 0.71) and 600 C change (11.7/12.5 - 1) against the thesis's +8.5%",
+      srow[23][5] == "12.50 +- 0.71 (2)" and srow[600][6] == "-6.4%" and srow[600][7] == "+8.5%")
+check("spread steady table: 600 C's inflow change (13/12.5 - 1) and dm/m_in", srow[600][8] == "+4.0%" and srow[600][11] == "-7.0% (1)")
+check("spread steady table: nothing without a 23 C check_spread run", rs.spread_steady_lines({"/s/600C": spl["/s/600C"]}, th) == [])
+with tempfile.TemporaryDirectory() as figs:
+    import json as _json
+    with open(os.path.join(figs, rs.SPREAD_LONG_JSON), "w") as fh:
+        _json.dump(spl, fh)
+    secs = rs.steady_section(cal2, figs)
+    check("steady section: the check_spread steady table once its JSON is beside the report",
+          sum(l.startswith("**The check_spread runs at steady state") for l in secs) == 1)
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
