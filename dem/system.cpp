@@ -63,17 +63,50 @@ void DemSystem::integrate_first_half() {
   const Vec3* T = p.torque.data();
   const double* im = p.inv_mass.data();
   const double* iI = p.inv_inertia.data();
+  // The list check of this step (check_rebuild) is folded into the kick, which has each position
+  // in a register: the largest displacement since the last build, and the periodic images moved
+  // with their owners. Both are skipped when a rebuild is due anyway (an insertion or a batched
+  // outlet removal), which also makes the build-time positions and the ghosts stale.
+  rebuild_due_ = need_rebuild_ || (pending_removal_step_ >= 0 &&
+                                   step_count - pending_removal_step_ >= settings.outlet_delete_within_steps - 1);
+  const bool check = !rebuild_due_;
+  const Vec3* __restrict xb = p.pos_at_build.data();
+  const uint32_t* gown = ghost_owner_.data();
+  const Vec3* gshift = ghost_shift_.data();
+  const size_t ng = ghost_owner_.size();
+  double d2max = 0;  // a max is exact in any order: the same for every thread count
   // The gather's split (compute_forces): each thread kicks the particles whose forces it summed.
   particle_split_.prepare(n, omp_get_max_threads());
-#pragma omp parallel if (n > kMinParallel)
+#pragma omp parallel reduction(max : d2max) if (n > kMinParallel)
   {
     const BalancedSplit::Range share = particle_split_.range(omp_get_thread_num(), omp_get_num_threads());
-    for (size_t i = share.lo; i < share.hi; ++i) {
-      v[i] += F[i] * (h * im[i]);
-      w[i] += T[i] * (h * iI[i]);
-      x[i] += v[i] * dt;
+    if (check) {
+      double d2 = 0;
+      for (size_t i = share.lo; i < share.hi; ++i) {
+        v[i] += F[i] * (h * im[i]);
+        w[i] += T[i] * (h * iI[i]);
+        x[i] += v[i] * dt;
+        d2 = std::max(d2, norm2(x[i] - xb[i]));
+      }
+      d2max = d2;
+      // The images of this share's particles (ghosts are sorted by owner, build_ghosts): their
+      // owners' new positions are this thread's own writes, so no barrier is needed.
+      const size_t g0 = size_t(std::lower_bound(gown, gown + ng, uint32_t(share.lo)) - gown);
+      for (size_t g = g0; g < ng && gown[g] < share.hi; ++g) {
+        const uint32_t o = gown[g];
+        x[n + g] = x[o] + gshift[g];
+        v[n + g] = v[o];
+        w[n + g] = w[o];
+      }
+    } else {
+      for (size_t i = share.lo; i < share.hi; ++i) {
+        v[i] += F[i] * (h * im[i]);
+        w[i] += T[i] * (h * iI[i]);
+        x[i] += v[i] * dt;
+      }
     }
   }
+  d2max_at_kick_ = d2max;
 }
 
 void DemSystem::pin_thread_shares(const std::vector<double>& shares) {
@@ -93,19 +126,12 @@ double DemSystem::max_displacement2_since_build() const {
 }
 
 void DemSystem::check_rebuild() {
-  if (need_rebuild_) { rebuild(); return; }
   // Particles past an outlet are deleted at a rebuild, at the latest outlet_delete_within_steps
-  // steps after the first of them crossed (apply_outlets).
-  if (pending_removal_step_ >= 0 && step_count - pending_removal_step_ >= settings.outlet_delete_within_steps - 1) {
-    rebuild();
-    return;
-  }
-  const double d2max = max_displacement2_since_build();
-  if (d2max > 0.25 * settings.skin * settings.skin) rebuild();
-  else {
-    max_disp_since_build_ = std::max(max_disp_since_build_, std::sqrt(d2max));
-    update_ghosts();
-  }
+  // steps after the first of them crossed (apply_outlets); rebuild_due_ says so, and the kick
+  // measured the displacement and moved the ghosts (integrate_first_half).
+  if (rebuild_due_) { rebuild(); return; }
+  if (d2max_at_kick_ > 0.25 * settings.skin * settings.skin) rebuild();
+  else max_disp_since_build_ = std::max(max_disp_since_build_, std::sqrt(d2max_at_kick_));
 }
 
 void DemSystem::update_ghosts() {

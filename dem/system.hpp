@@ -246,6 +246,10 @@ private:
   uint32_t active_end(size_t block) const;
   bool in_front(size_t k) const { return pair_gap_[k] < 0; }  // pair k touched at the last build
   double max_displacement2_since_build() const;  // m^2, max_i |x_i - x_i at build|^2
+  // This step's list check, measured in the first half-kick (integrate_first_half): a rebuild is
+  // due regardless of the displacements, else the largest displacement since the build (m^2).
+  bool rebuild_due_ = true;
+  double d2max_at_kick_ = 0;
   std::vector<unsigned char> pair_touch_;  // per pair: touching at this evaluation (the sweep's flag)
 
   // The threads' shares of the pair loop (by block) and of the per-particle loops (the gather and
