@@ -385,8 +385,8 @@ void DemSystem::build_ghosts() {
   // Ghosts in their owners' order (stable: an owner's images keep the order they were made in).
   // The locals are sorted by cell with the longest axis slowest (make_grid), so a thread's share
   // is a slab across that axis, and an image along any other periodic direction lies in its
-  // owner's slab: the thread whose share holds an owner also updates its images (update_ghosts,
-  // split like the locals) and evaluates the pairs that reach them, so the images' data stay in
+  // owner's slab: the thread whose share holds an owner also moves its images (integrate_first_half:
+  // the images of its own share, found by owner) and evaluates the pairs that reach them, so the images' data stay in
   // that thread's cache instead of passing between cores at every step.
   const size_t ng = ghost_owner_.size();
   if (ng > 1) {
