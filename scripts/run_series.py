@@ -317,6 +317,7 @@ SPREAD_JSON = "incline_spread.json"  # scripts/window_rates.py --json output, be
 # Tables 3.9-3.10 (t_s, dm/m_in), kept apart from incline_long.json (the strip's) since both group by
 # the case's temperature
 SPREAD_LONG_JSON = "incline_spread_long.json"
+SPREAD_FIGURE = "figure3_7_spread_P0.0415.png"  # scripts/figure3_7.py of the check_spread runs, beside the report
 GEOMETRY_NAMES = {"quick": "strip (quick form)", "check_spread": "check_spread (lane beyond L1)"}
 
 
@@ -409,7 +410,12 @@ def steady_section(long_runs, figures_dir=None):
             lines += [""] + sp
     if figures_dir is not None and os.path.exists(os.path.join(figures_dir, SPREAD_LONG_JSON)):
         with open(os.path.join(figures_dir, SPREAD_LONG_JSON)) as fh:
-            lines += spread_steady_lines(json.load(fh), th)
+            ssl = spread_steady_lines(json.load(fh), th)
+        lines += ssl
+        if ssl and os.path.exists(os.path.join(figures_dir, SPREAD_FIGURE)):
+            lines += ["", "Mass out of the check_spread runs, per seed, beside the thesis's slopes (dashed: 2 beta_1 of Table 3.9 "
+                      "through the seeds' mean at 2.5 s; intercepts not compared; `scripts/figure3_7.py`):", "",
+                      f"![mass out of the check_spread runs]({SPREAD_FIGURE})"]
     return lines
 
 

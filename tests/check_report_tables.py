@@ -256,6 +256,13 @@ with tempfile.TemporaryDirectory() as figs:
     secs = rs.steady_section(cal2, figs)
     check("steady section: the check_spread steady table once its JSON is beside the report",
           sum(l.startswith("**The check_spread runs at steady state") for l in secs) == 1)
+    check("steady section: no check_spread figure line while its PNG is absent", not any(rs.SPREAD_FIGURE in l for l in secs))
+    open(os.path.join(figs, rs.SPREAD_FIGURE), "wb").close()
+    secs = rs.steady_section(cal2, figs)
+    img = [i for i, l in enumerate(secs) if l.startswith("![") and rs.SPREAD_FIGURE in l]
+    check("steady section: the check_spread figure after its table once the PNG is there",
+          len(img) == 1 and img[0] > next(i for i, l in enumerate(secs) if l.startswith("**The check_spread runs at steady state"))
+          and not secs[img[0]].startswith("![Figure 3.7 form"))
 
 if failures:
     print(f"{len(failures)} check(s) failed")
