@@ -963,6 +963,24 @@ void DemSystem::run(long n) {
 void DemSystem::apply_outlets() {
   if (outlets.empty()) return;
   removed.resize(p.n_local, 0);
+  // A branch-free scan first: on most steps no particle crosses, and the loop below (which books
+  // the events in index order) is skipped. It flagged 3.3% of a check_spread run's samples as a
+  // scalar loop (perf, session 24). The scan errs towards running the loop: a particle within
+  // 1e-12 m of a plane counts, so a difference in rounding between the two forms cannot lose a
+  // crossing; the loop decides as before.
+  {
+    const size_t n = p.n_local;
+    const Vec3* __restrict xp = p.pos.data();
+    const char* __restrict rm = removed.data();
+    int hit = 0;
+    for (const OutletPlane& o : outlets) {
+      const double ox = o.origin.x, oy = o.origin.y, oz = o.origin.z, nx = o.normal.x, ny = o.normal.y, nz = o.normal.z;
+#pragma omp simd reduction(| : hit)
+      for (size_t i = 0; i < n; ++i)
+        hit |= int(rm[i] == 0) & int((xp[i].x - ox) * nx + (xp[i].y - oy) * ny + (xp[i].z - oz) * nz > -1e-12);
+    }
+    if (!hit) return;
+  }
   bool any = false;
   for (size_t i = 0; i < p.n_local; ++i) {
     if (removed[i]) continue;
