@@ -851,7 +851,7 @@ void DemSystem::compute_forces() {
       const int nc = int(c1 - c0);
       for (int q = 0; q < nc; ++q) {
         const WallElement& we = walls_p[welem[c0 + q]];
-        touch[q] = closest_point(we, x[i], cps[q]) && cps[q].dist < R[i] && cps[q].dist > 0;
+        touch[q] = touches_within(we, x[i], R[i], cps[q]);
       }
       for (int q = 0; q < nc; ++q) {
         if (!touch[q]) continue;

@@ -32,6 +32,16 @@ struct ClosestPoint {
 // side of a finite element see no contact (one-sided walls), which keeps thin walls from trapping.
 bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out);
 
+// The contact test's form (DemSystem::compute_forces): true when p's distance to the element is
+// below R and above 0, with the closest point in `out`. A centre at R (m) or more from the
+// element's plane is at R or more from the element, so most of a step's wall candidates (within
+// the skin, not touching) are rejected here, inline, without the projection and edge tests of
+// closest_point (10.5% of a check_spread run's samples before, perf, session 24).
+inline bool touches_within(const WallElement& w, const Vec3& p, double R, ClosestPoint& out) {
+  if (!(std::fabs(dot(p - w.origin, w.normal)) < R)) return false;
+  return closest_point(w, p, out) && out.dist < R && out.dist > 0;
+}
+
 WallElement make_plane(const Vec3& origin, const Vec3& normal, int material, int group);
 // A rectangle from its corner and two edge vectors; normal = normalize(e1 x e2).
 WallElement make_rectangle(const Vec3& corner, const Vec3& e1, const Vec3& e2, int material, int group);
