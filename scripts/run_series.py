@@ -317,7 +317,8 @@ SPREAD_JSON = "incline_spread.json"  # scripts/window_rates.py --json output, be
 # Tables 3.9-3.10 (t_s, dm/m_in), kept apart from incline_long.json (the strip's) since both group by
 # the case's temperature
 SPREAD_LONG_JSON = "incline_spread_long.json"
-SPREAD_FIGURE = "figure3_7_spread_P0.0415.png"  # scripts/figure3_7.py of the check_spread runs, beside the report
+# scripts/figure3_7.py of the check_spread runs, beside the report (they run at the LIGGGHTS form's calibrated period)
+SPREAD_FIGURE = f"figure3_7_spread_P{CALIBRATED_PERIOD_S['liggghts']:g}.png"
 GEOMETRY_NAMES = {"quick": "strip (quick form)", "check_spread": "check_spread (lane beyond L1)"}
 
 
@@ -360,6 +361,18 @@ def spread_lines(spread):
     return lines
 
 
+def thesis_steady_values():
+    """The thesis's Tables 3.9-3.10 in steady_change_lines's argument form: ({T: beta_1}, {T: dm/m_in %}, {T: t_s})."""
+    return ({T: b1 for T, (b1, _) in TABLE_3_9.items()}, {T: d for T, (_, d) in TABLE_3_10.items()},
+            {T: ts for T, (ts, _) in TABLE_3_10.items()})
+
+
+def slope_figure_lines(what, fig, alt):
+    """The report's lines linking a scripts/figure3_7.py plot: a caption naming `what`, then the image."""
+    return ["", f"{what}, per seed, beside the thesis's slopes (dashed: 2 beta_1 of Table 3.9 "
+            "through the seeds' mean at 2.5 s; intercepts not compared; `scripts/figure3_7.py`):", "", f"![{alt}]({fig})"]
+
+
 def steady_section(long_runs, figures_dir=None):
     """The report's lines for the runs taken past 2.5 s: their table, then per form of CDT's torque
     (docs/contact_models.md; the shear-plane form's runs first, without a heading when they are the
@@ -370,8 +383,7 @@ def steady_section(long_runs, figures_dir=None):
     plot (calibrated_figure_name) when that file is there.
     scripts/report_thesis.py writes them; scripts/update_steady_section.py rewrites them in place."""
     lines = long_run_lines(long_runs)
-    th = ({T: b1 for T, (b1, _) in TABLE_3_9.items()}, {T: d for T, (_, d) in TABLE_3_10.items()},
-          {T: ts for T, (ts, _) in TABLE_3_10.items()})
+    th = thesis_steady_values()
     forms = [f for f in CDT_FORMS if runs_of_form(long_runs, f)]
     for form in forms:
         runs = runs_of_form(long_runs, form)
@@ -394,9 +406,7 @@ def steady_section(long_runs, figures_dir=None):
             lines += steady_cal
             fig = calibrated_figure_name(form, P)
             if figures_dir is not None and os.path.exists(os.path.join(figures_dir, fig)):
-                lines += ["", f"Mass out at {P:g} s, per seed, beside the thesis's slopes (dashed: 2 beta_1 of Table 3.9 "
-                          "through the seeds' mean at 2.5 s; intercepts not compared; `scripts/figure3_7.py`):", "",
-                          f"![mass out at the calibrated period, {form} form]({fig})"]
+                lines += slope_figure_lines(f"Mass out at {P:g} s", fig, f"mass out at the calibrated period, {form} form")
         cal = calibration_lines(runs)
         if cal:
             lines += [""] + cal
@@ -410,22 +420,19 @@ def steady_section(long_runs, figures_dir=None):
             lines += [""] + sp
     if figures_dir is not None and os.path.exists(os.path.join(figures_dir, SPREAD_LONG_JSON)):
         with open(os.path.join(figures_dir, SPREAD_LONG_JSON)) as fh:
-            ssl = spread_steady_lines(json.load(fh), th)
+            ssl = spread_steady_lines(json.load(fh))
         lines += ssl
         if ssl and os.path.exists(os.path.join(figures_dir, SPREAD_FIGURE)):
-            lines += ["", "Mass out of the check_spread runs, per seed, beside the thesis's slopes (dashed: 2 beta_1 of Table 3.9 "
-                      "through the seeds' mean at 2.5 s; intercepts not compared; `scripts/figure3_7.py`):", "",
-                      f"![mass out of the check_spread runs]({SPREAD_FIGURE})"]
+            lines += slope_figure_lines("Mass out of the check_spread runs", SPREAD_FIGURE, "mass out of the check_spread runs")
     return lines
 
 
-def spread_steady_lines(spread_long, thesis):
+def spread_steady_lines(spread_long):
     """The report's steady-state Tables 3.9-3.10 for the check_spread runs (scripts/long_run_table.py's
     JSON of them, at the calibrated period of LIGGGHTS's CDT form), in steady_change_lines's form,
-    under a heading; none when the JSON has no 23 C run at that period. `thesis`: steady_change_lines's
-    (beta_1, dm/m_in, t_s) dictionaries."""
+    under a heading; none when the JSON has no 23 C run at that period."""
     runs = {k: e for k, e in spread_long.items() if "check_spread" in e["case"]}
-    steady = steady_change_lines(runs, *thesis, period=CALIBRATED_PERIOD_S["liggghts"])
+    steady = steady_change_lines(runs, *thesis_steady_values(), period=CALIBRATED_PERIOD_S["liggghts"])
     if not steady:
         return []
     return ["", "**The check_spread runs at steady state** (the lane beyond L1; `scripts/long_run_table.py --until 2.5 --json docs/report/"

@@ -4,7 +4,7 @@ numbers are worked out by hand here, so a wrong mean, spread, seed or error prop
 
 Usage: check_report_tables.py SCRIPTS_DIR
 """
-import math, sys
+import json, math, sys
 
 sys.path.insert(0, sys.argv[1])
 import run_series as rs  # noqa: E402
@@ -239,20 +239,17 @@ spl = {"/s/23C": lig(run("incline_hightemp_check_spread_23C", 1, 12.0, 1.6, 1.6,
        "/s/800C_strip": lig(run("incline_hightemp_quick_800C", 1, 1.0, 1.8, None, 0.0, [(2.0, 1.0)])),
        "/s/800C_P0.03": dict(run("incline_hightemp_check_spread_800C", 1, 2.0, 1.8, None, 0.0, [(2.0, 2.0)]),
                              insertion_period_s=0.03)}
-th = ({T: b for T, (b, _) in rs.TABLE_3_9.items()}, {T: d for T, (_, d) in rs.TABLE_3_10.items()},
-      {T: t for T, (t, _) in rs.TABLE_3_10.items()})
-ssl = rs.spread_steady_lines(spl, th)
+ssl = rs.spread_steady_lines(spl)
 srow = rows_in(ssl, 0, len(ssl))
 check("spread steady table: check_spread runs at the calibrated period only", sorted(srow) == [23, 600]
       and any(l.startswith("**The check_spread runs at steady state") for l in ssl))
 check("spread steady table: 23 C mean +- sd (12.5 +- 0.71) and 600 C change (11.7/12.5 - 1) against the thesis's +8.5%",
       srow[23][5] == "12.50 +- 0.71 (2)" and srow[600][6] == "-6.4%" and srow[600][7] == "+8.5%")
 check("spread steady table: 600 C's inflow change (13/12.5 - 1) and dm/m_in", srow[600][8] == "+4.0%" and srow[600][11] == "-7.0% (1)")
-check("spread steady table: nothing without a 23 C check_spread run", rs.spread_steady_lines({"/s/600C": spl["/s/600C"]}, th) == [])
+check("spread steady table: nothing without a 23 C check_spread run", rs.spread_steady_lines({"/s/600C": spl["/s/600C"]}) == [])
 with tempfile.TemporaryDirectory() as figs:
-    import json as _json
     with open(os.path.join(figs, rs.SPREAD_LONG_JSON), "w") as fh:
-        _json.dump(spl, fh)
+        json.dump(spl, fh)
     secs = rs.steady_section(cal2, figs)
     check("steady section: the check_spread steady table once its JSON is beside the report",
           sum(l.startswith("**The check_spread runs at steady state") for l in secs) == 1)
