@@ -152,7 +152,8 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
       if (near) near_walls.push_back(&w);
     }
   // Overlap of a sphere (c, r) with the walls: the push that clears it, returns the largest
-  // overlap / r. An infinite plane also pushes a centre that lies behind it back to the front.
+  // overlap / r. A centre on or behind an element (an infinite plane, or a finite element within r)
+  // is pushed to the front.
   auto wall_overlap = [&](const Vec3& c, double r, Vec3* push) {
     double worst_w = 0;
     for (const WallElement* w : near_walls) {
@@ -165,9 +166,22 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
         ov = r - h;
       } else {
         ClosestPoint cp;
-        if (!closest_point(*w, c, cp) || cp.dist >= r || cp.dist <= 0) continue;
-        dir = (c - cp.point) * (1.0 / cp.dist);
-        ov = r - cp.dist;
+        const double h = closest_point_either_side(*w, c, cp);
+        if (cp.dist >= r) continue;
+        if (h > 0) {
+          dir = (c - cp.point) * (1.0 / cp.dist);
+          ov = r - cp.dist;
+        } else {
+          // A centre on or behind a one-sided element, within r of it: the contact loop sees no
+          // contact there, so nothing would push the sphere out, and the first nudge to the front
+          // meets an overlap near r. Found in session 25: the relaxation's clamp to the region's
+          // face put a sphere's centre exactly on check_spread's channel side wall (z = 0.0144 m,
+          // the regions' lower face), where it slid untouched for 3 ms until a neighbour pushed it
+          // 1e-8 m to the front and the energy alarm stopped the run (800 C, seed 2, t = 3.904 s).
+          // Push it to the front, as for an infinite plane.
+          dir = w->normal;
+          ov = r - h;
+        }
       }
       if (push) *push += dir * ov;
       worst_w = std::max(worst_w, ov / r);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 namespace gransol::dem {
 
@@ -80,15 +81,19 @@ void DemSystem::integrate_first_half() {
 #pragma omp parallel reduction(max : d2max) if (n > kMinParallel)
   {
     const BalancedSplit::Range share = particle_split_.range(omp_get_thread_num(), omp_get_num_threads());
-    if (check) {
+    // One loop, specialised at compile time on whether it also measures the displacement.
+    const auto kick = [&](auto measure) {
       double d2 = 0;
       for (size_t i = share.lo; i < share.hi; ++i) {
         v[i] += F[i] * (h * im[i]);
         w[i] += T[i] * (h * iI[i]);
         x[i] += v[i] * dt;
-        d2 = std::max(d2, norm2(x[i] - xb[i]));
+        if constexpr (decltype(measure)::value) d2 = std::max(d2, norm2(x[i] - xb[i]));
       }
-      d2max = d2;
+      return d2;
+    };
+    if (check) {
+      d2max = kick(std::true_type{});
       // The images of this share's particles (ghosts are sorted by owner, build_ghosts): their
       // owners' new positions are this thread's own writes, so no barrier is needed.
       const size_t g0 = size_t(std::lower_bound(gown, gown + ng, uint32_t(share.lo)) - gown);
@@ -99,11 +104,7 @@ void DemSystem::integrate_first_half() {
         w[n + g] = w[o];
       }
     } else {
-      for (size_t i = share.lo; i < share.hi; ++i) {
-        v[i] += F[i] * (h * im[i]);
-        w[i] += T[i] * (h * iI[i]);
-        x[i] += v[i] * dt;
-      }
+      kick(std::false_type{});
     }
   }
   d2max_at_kick_ = d2max;

@@ -52,15 +52,11 @@ double element_area(const WallElement& w) {
   return 0.5 * norm(s);
 }
 
-bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out) {
-  const double h = dot(p - w.origin, w.normal);
-  if (w.infinite) {
-    out.point = p - w.normal * h;
-    out.dist = std::fabs(h);
-    out.feature = Feature::Face;
-    return h > 0;
-  }
-  if (h <= 0) return false;
+namespace {
+// The closest point of a finite element to p, whose signed height over the element's plane is h
+// (either side): the projection when it falls inside the polygon, else the nearest point of its
+// edges. Shared by the one-sided test of the contact loop and the two-sided one of insertion.
+inline void closest_on_finite(const WallElement& w, const Vec3& p, double h, ClosestPoint& out) {
   const Vec3 q = p - w.normal * h;  // projection onto the plane
   const size_t n = w.vertices.size();
   bool inside = true;
@@ -71,9 +67,9 @@ bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out) {
   }
   if (inside) {
     out.point = q;
-    out.dist = h;
+    out.dist = std::fabs(h);
     out.feature = Feature::Face;
-    return true;
+    return;
   }
   double best = INFINITY;
   for (size_t i = 0; i < n; ++i) {
@@ -89,7 +85,32 @@ bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out) {
     if (d2 < best) { best = d2; out.point = c; out.feature = f; }
   }
   out.dist = std::sqrt(best);
+}
+}  // namespace
+
+bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out) {
+  const double h = dot(p - w.origin, w.normal);
+  if (w.infinite) {
+    out.point = p - w.normal * h;
+    out.dist = std::fabs(h);
+    out.feature = Feature::Face;
+    return h > 0;
+  }
+  if (h <= 0) return false;
+  closest_on_finite(w, p, h, out);
   return true;
+}
+
+double closest_point_either_side(const WallElement& w, const Vec3& p, ClosestPoint& out) {
+  const double h = dot(p - w.origin, w.normal);
+  if (w.infinite) {
+    out.point = p - w.normal * h;
+    out.dist = std::fabs(h);
+    out.feature = Feature::Face;
+  } else {
+    closest_on_finite(w, p, h, out);
+  }
+  return h;
 }
 
 std::vector<WallElement> read_stl(const std::string& path, double scale, int material, int group) {

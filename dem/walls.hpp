@@ -32,6 +32,12 @@ struct ClosestPoint {
 // side of a finite element see no contact (one-sided walls), which keeps thin walls from trapping.
 bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out);
 
+// The same point for a centre on either side of the element, the back side included; returns the
+// centre's signed height over the element's plane (m, > 0 in front). Insertion uses it: a sphere
+// whose centre lies on or behind a one-sided element, within R of it, sees no contact, and meets an
+// overlap near R the moment it is pushed to the front (dem/insertion.cpp, session 25).
+double closest_point_either_side(const WallElement& w, const Vec3& p, ClosestPoint& out);
+
 // The contact test's form (DemSystem::compute_forces): true when p's distance to the element is
 // below R and above 0, with the closest point in `out`. A centre at R (m) or more from the
 // element's plane is at R or more from the element, so most of a step's wall candidates (within

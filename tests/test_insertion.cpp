@@ -144,6 +144,48 @@ TEST_CASE("insertion keeps spheres out of the walls next to the region", "[inser
   CHECK(worst < 2e-3);
 }
 
+TEST_CASE("insertion keeps centres off the back of a one-sided finite wall", "[insertion]") {
+  // A finite one-sided rectangle (normal +z) under a region whose lower face lies on its plane
+  // (region A, as check_spread's inlet regions lie on its channel side wall) or 0.1 mm behind it
+  // (region B). The contact loop sees no contact for a centre on or behind a finite element, so a
+  // sphere placed there slides untouched until a neighbour nudges it to the front, where it meets
+  // an overlap near its radius: check_spread 800 C seed 2 stopped on the energy alarm at
+  // t = 3.904 s that way (session 25; the relaxation's clamp had put a centre at z = 0.0144 m, on
+  // the wall). Every sphere must stand in front of the wall and clear it, one-off and top-up.
+  Mat m;
+  DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
+  add_wall(sys, m, make_rectangle({-0.001, -0.001, 0.0}, {0.012, 0, 0}, {0, 0.012, 0}, 1, 0));
+  REQUIRE(sys.walls.back().normal.z == Approx(1.0));
+  SizeSampler sampler(table3_8_region1());
+  std::mt19937_64 rng(5);
+  InsertionRegion a = region_of(m, "on the wall", 0.55, {0.0, 0.0, 0.0}, {0.004, 0.004, 0.0015});
+  InsertionRegion b = region_of(m, "behind the wall", 0.55, {0.005, 0.0, -0.0001}, {0.009, 0.004, 0.0015});
+  for (InsertionRegion* reg : {&a, &b}) {
+    REQUIRE(insert_region(sys, *reg, sampler, rng) > 50);
+    reg->period = 0.01;  // top-ups into the same region keep what fits
+  }
+  for (int k = 0; k < 3; ++k)
+    for (InsertionRegion* reg : {&a, &b}) {
+      // make room, as a flow would: drop a third of each region's spheres, then top it up
+      for (size_t i = 0; i < sys.p.n_local; ++i)
+        if (i % 3 == size_t(k)) sys.p.pos[i].z += 1.0;
+      insert_region(sys, *reg, sampler, rng);
+    }
+  size_t near = 0, behind = 0;
+  double worst = 0;
+  for (size_t i = 0; i < sys.p.n_local; ++i) {
+    const double r = sys.p.radius[i], z = sys.p.pos[i].z;
+    if (z > 0.5) continue;  // moved away above
+    ++near;
+    if (z <= 0) ++behind;
+    worst = std::max(worst, (r - z) / r);
+  }
+  INFO("spheres by the wall " << near << ", centres on or behind it " << behind << ", worst overlap / r " << worst);
+  REQUIRE(near > 200);
+  CHECK(behind == 0);
+  CHECK(worst < 2e-3);
+}
+
 TEST_CASE("a one-off fill next to an earlier fill keeps phi and clears every overlap", "[insertion]") {
   // The Chapter 3 quick strip's region 5 (Table 3.7) shares x = 49-50 mm with region 2, filled
   // first. Relaxation alone left up to 12 spheres caged between the fixed particles (overlaps of
