@@ -1039,7 +1039,9 @@ void DemSystem::stability_check() {
         std::ostringstream os;
         os << "mechanical energy grew by " << growth << " J (" << 100 * growth / std::max(K, 1e-300)
            << "% of the kinetic + elastic energy) between steps " << step_count - settings.check_every << " and " << step_count
-           << " without a source; likely cause: time step too large against the Rayleigh time";
+           << " without a source; likely cause: time step too large against the Rayleigh time, or an overlap"
+              " that appeared at once (a sphere started across a wall, or pushed to the front of a one-sided"
+              " wall from its plane or behind it: docs/reliability.md)";
         throw InstabilityError(os.str(), step_count, {});
       }
     }
