@@ -99,7 +99,8 @@ void Simulation::prepare_output_dir() {
     // Replace the earlier run: remove gransol's own files only, so no stale snapshot or checkpoint
     // of a longer earlier run is mistaken for part of this one.
     for (const char* f : {"summary.json", "run.json", "diagnostic.json", "timeseries.csv", "timeseries.h5", "mass_out.csv",
-                          "particles.xdmf", "walls.vtk", "case.toml", "maps.h5", "heated_report.json"})
+                          "particles.xdmf", "walls.vtk", "case.toml", "maps.h5", "heated_report.json", "run.previous_attempt.json",
+                          "diagnostic.previous_attempt.json"})
       fs::remove(d / f);
     for (const char* sub : {"snapshots", "checkpoints", "plots"}) fs::remove_all(d / sub);
   }
@@ -532,6 +533,15 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
   js << "  \"metadata\": " << metadata_json() << "\n}\n";
   const std::string fname = status == "completed" ? "summary.json" : "run.json";
   write_atomic(d + "/" + fname, js.str());
+  if (status == "completed")
+    // A run restarted here after an earlier attempt stopped (unstable, interrupted) leaves that
+    // attempt's run.json and diagnostic.json beside its summary, which would say two things about
+    // one directory (session 25: 800 C seed 2's completed extension beside an "unstable" run.json).
+    // Keep them, under names that say they are the earlier attempt's.
+    for (const char* stem : {"run", "diagnostic"}) {
+      const fs::path old_f = fs::path(d) / (std::string(stem) + ".json");
+      if (fs::exists(old_f)) fs::rename(old_f, fs::path(d) / (std::string(stem) + ".previous_attempt.json"));
+    }
   (void)final_state;
   output_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

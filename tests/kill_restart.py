@@ -75,5 +75,13 @@ assert code in (0, 3), code
 if code == 3:
     assert os.path.exists(os.path.join(t, "checkpoints", "checkpoint.h5"))
     assert not os.path.exists(os.path.join(t, "summary.json")), "an interrupted run must not write a result summary"
+    assert json.load(open(os.path.join(t, "run.json")))["status"] == "interrupted"
+    # Restarted to completion: the summary says "completed", and the stopped attempt's run.json is
+    # kept under a name that says so, not beside the summary as if it were this run's status.
+    r = run(t, ["--restart", os.path.join(t, "checkpoints", "checkpoint.h5")])
+    assert r.returncode == 0, r.stderr.decode()
+    assert json.load(open(os.path.join(t, "summary.json")))["status"] == "completed"
+    assert not os.path.exists(os.path.join(t, "run.json")), "a stale run.json beside a completed summary"
+    assert json.load(open(os.path.join(t, "run.previous_attempt.json")))["status"] == "interrupted"
 print(f"{passed} kill-restart cycles passed; final state equals the uninterrupted run bit for bit; SIGTERM exit {code}")
 shutil.rmtree(out, ignore_errors=True)
