@@ -88,19 +88,6 @@ inline void closest_on_finite(const WallElement& w, const Vec3& p, double h, Clo
 }
 }  // namespace
 
-bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out) {
-  const double h = dot(p - w.origin, w.normal);
-  if (w.infinite) {
-    out.point = p - w.normal * h;
-    out.dist = std::fabs(h);
-    out.feature = Feature::Face;
-    return h > 0;
-  }
-  if (h <= 0) return false;
-  closest_on_finite(w, p, h, out);
-  return true;
-}
-
 double closest_point_either_side(const WallElement& w, const Vec3& p, ClosestPoint& out) {
   const double h = dot(p - w.origin, w.normal);
   if (w.infinite) {
@@ -111,6 +98,12 @@ double closest_point_either_side(const WallElement& w, const Vec3& p, ClosestPoi
     closest_on_finite(w, p, h, out);
   }
   return h;
+}
+
+bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out) {
+  const double h = dot(p - w.origin, w.normal);
+  if (!w.infinite && h <= 0) return false;  // the back of a one-sided element: no contact
+  return closest_point_either_side(w, p, out) > 0;
 }
 
 std::vector<WallElement> read_stl(const std::string& path, double scale, int material, int group) {

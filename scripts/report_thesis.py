@@ -163,7 +163,7 @@ if sens:
 else:
     lines += ["Not run: pass `--sensitivity DIR` with runs named `quick_<variant>_s<seed>` (docs/cases/sensitivity.md).", ""]
 lines += ["## Tables 3.9 and 3.10, Figure 3.7 (high-temperature incline, quick strip)", "",
-          "Where Table 3.9 stands: the first table below is the first reproduction (2.5 s strip runs at the uncalibrated 0.03 s period, ending inside the transient). The current one is **the check_spread runs at steady state**, further down (the calibrated 0.0415 s period, the lane to spread into beyond L1 that the strip lacks; docs/cases/incline_hightemp.md, sessions 22-24), with the lateral-spreading table over one window beside it.", ""]
+          "Where Table 3.9 stands: the first table below is the first reproduction (2.5 s strip runs at the uncalibrated 0.03 s period, ending inside the transient). The current one is **the check_spread runs at steady state**, further down (the calibrated 0.0415 s period, the lane to spread into beyond L1 that the strip lacks; docs/cases/incline_hightemp.md, sessions 22-25; three seeds at every temperature since session 25), with the lateral-spreading table over one window beside it.", ""]
 # Table 3.9 (beta_1 g/s, beta_0 g; the model rows are the half-width domain) and Table 3.10 (t_s s,
 # inlet-outlet difference %).
 KEYS = ("mass_flow_g_per_s", "mass_inflow_g_per_s", "t_steady_s", "inlet_outlet_diff_pct")

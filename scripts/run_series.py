@@ -8,7 +8,8 @@ TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.
 TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}  # T C: (t_s s, inlet-outlet difference %)
 EXPERIMENT_G_S = 12.7  # Table 3.9: the experiment's mass flow at 23 C, full width, g/s
 EXPERIMENT_BETA0_G = -42.1  # Table 3.9: the experiment's trendline intercept, full width, g
-DEFAULT_PERIOD_S = 0.03  # the insertion period of regions 1-3 in cases/incline_hightemp (docs/cases/incline_hightemp.md)
+DEFAULT_PERIOD_S = 0.03  # s: the reference period of the report's first tables and of the calibration's paired ratios; the period
+# of regions 1-3 in cases/incline_hightemp until session 25, which carry CALIBRATED_PERIOD_S["liggghts"] since (the warm cases keep 0.03 s)
 # The period the 23 C calibration gives, per form of CDT's torque (docs/contact_models.md): with the
 # shear-plane form (gransol's until session 20), 0.0365 s (sessions 18-19: bracketed by 0.036 and
 # 0.04 s, checked at 0.0367 s; docs/cases/incline_hightemp.md, "Session 19"). With LIGGGHTS's form,

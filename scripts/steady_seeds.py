@@ -26,7 +26,6 @@ DURATION_S = {23: 3.5, 200: 3.5, 400: 3.5, 600: 4.0, 800: 5.0}
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-from run_series import DEFAULT_PERIOD_S  # noqa: E402  (the cases' period, and the report's)
 
 ap = argparse.ArgumentParser()
 ap.add_argument("runs")
@@ -65,8 +64,18 @@ def period_sets(T):
     return [x for i in idx for x in ("--set", f"insert.{i}.period_s={args.period!r}")]
 
 
+def case_period(T):
+    """the insertion period of the case's repeating regions, s (they share one)"""
+    with open(case_path(T), "rb") as fh:
+        periods = {r["period_s"] for r in tomllib.load(fh).get("insert", []) if "period_s" in r}
+    if len(periods) != 1:
+        sys.exit(f"steady_seeds.py: {case_path(T)}: expected one period_s over its repeating regions, found {sorted(periods)}")
+    return periods.pop()
+
+
 def run_dir(T, seed):
-    return os.path.join(args.runs, f"{T}C_P{DEFAULT_PERIOD_S if args.period is None else args.period:g}" + ("" if seed == 1 else f"_s{seed}"))
+    # Named by the period the run uses: --period, else the case's own (0.0415 s since session 25)
+    return os.path.join(args.runs, f"{T}C_P{case_period(T) if args.period is None else args.period:g}" + ("" if seed == 1 else f"_s{seed}"))
 
 
 def completed(d):

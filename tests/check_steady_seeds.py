@@ -32,6 +32,15 @@ check("empty: two runs, exit 0", rc == 0 and len(cmds) == 2, out)
 check("empty: no --restart", all("--restart" not in c for c in cmds), out)
 check("empty: period set on regions 0-2", all(f"insert.{i}.period_s=0.0365" in c for c in cmds for i in range(3)), out)
 
+# without --period: the case's own period (quick_23C.toml's, 0.0415 s since session 25) names the
+# directory, and no --set changes it
+p = subprocess.run([sys.executable, os.path.join(scripts, "steady_seeds.py"), work, "--temperatures", "23", "--seeds", "1",
+                    "--gransol", "/nonexistent/gransol", "--dry-run"], capture_output=True, text=True)
+out = p.stdout + p.stderr
+cmds = [l for l in out.splitlines() if " run " in l]
+check("no --period: the case's period names the run", p.returncode == 0 and len(cmds) == 1 and
+      os.path.join(work, "23C_P0.0415 ") in cmds[0] + " " and "period_s=" not in cmds[0], out)
+
 # seed 1 completed, seed 2 stopped with a checkpoint
 d1, d2 = os.path.join(work, "23C_P0.0365"), os.path.join(work, "23C_P0.0365_s2")
 os.makedirs(d1)

@@ -34,8 +34,11 @@ REGIONS = [
 # fidelity (that costs ~7,400 core-hours per run, gransol info).
 INSERT_PERIOD_S = 0.03
 # The 23 C calibration with LIGGGHTS's CDT torque form (the default since session 20): 0.0415 s
-# (scripts/run_series.py CALIBRATED_PERIOD_S). The cases above switch to it once every temperature
-# has 3 seeds at it; the check_halfwidth cases, meant to be compared with that set, carry it now.
+# (scripts/run_series.py CALIBRATED_PERIOD_S). The quick, full and check_wide cases carry it since
+# session 25, when every temperature had 3 seeds at it on the strip (and on check_spread, which
+# carried it from the start, as check_halfwidth does). 0.03 s (INSERT_PERIOD_S) was the calibration
+# with gransol's earlier CDT form (shear_plane): with LIGGGHTS's form it gives 15.5 g/s at 23 C
+# (+22%). The warm cases keep 0.03 s: their initial state (states/steady_23C.h5) is a 0.03 s run's.
 CALIBRATED_PERIOD_S = 0.0415
 
 
@@ -51,7 +54,7 @@ SPREAD_LANE_W = STRIP_W * (0.0400 / 0.0254 - 1.0)
 
 def fidelity(name):
     if name == "full":
-        return dict(E_scale=1.0, dt=2.0e-8, duration=20.0, L2=0.2463, strip=False,
+        return dict(E_scale=1.0, dt=2.0e-8, duration=20.0, L2=0.2463, strip=False, period=CALIBRATED_PERIOD_S,
                     note="real stiffness, full plane, 20 s (Table 3.10's t_s up to 15.3 s)")
     # quick: a periodic strip STRIP_W wide cut across the inlet (no side wall B, no symmetry plane
     # A, no lateral spreading beyond L1), E / 1e4, the first 80 mm of the plane, 3 s. E / 1e5 was
@@ -62,7 +65,7 @@ def fidelity(name):
         # (6.35 mm, about 15 diameters), everything else as quick. Written for 23 C and 800 C, where
         # the quick strip nearly arrests.
         return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=2 * STRIP_W,
-                    note=f"periodic strip {2 * STRIP_W * 1e3:.3f} mm wide (twice the quick strip), E/1e4, first 80 mm of the plane, 3 s")
+                    period=CALIBRATED_PERIOD_S, note=f"periodic strip {2 * STRIP_W * 1e3:.3f} mm wide (twice the quick strip), E/1e4, first 80 mm of the plane, 3 s")
     if name == "check_halfwidth":
         # The strip against the thesis's own domain (session 22): the half width with side wall B,
         # symmetry plane A, the resin inlet channel to x = L1 and the lateral spreading beyond it
@@ -97,7 +100,7 @@ def fidelity(name):
                     initial_state="states/steady_23C.h5",
                     note=f"warm start from the 23 C steady strip, periodic strip {STRIP_W * 1e3:.3f} mm wide, E/1e4, first 80 mm of the plane, 1.5 s")
     return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=STRIP_W,
-                note=f"periodic strip {STRIP_W * 1e3:.3f} mm wide across the inlet, E/1e4, first 80 mm of the plane, 3 s")
+                period=CALIBRATED_PERIOD_S, note=f"periodic strip {STRIP_W * 1e3:.3f} mm wide across the inlet, E/1e4, first 80 mm of the plane, 3 s")
 
 
 # Table 3.9's beta_0 (g, half width): the steady mass-out line m = beta_1 t + beta_0 lags the inflow,
@@ -318,7 +321,7 @@ def write(fid, T):
             if "period" in f:
                 lines.append(f"period_s = {f['period']}          # the 23 C calibration with LIGGGHTS's CDT form (session 20-21), see docs")
             else:
-                lines.append(f"period_s = {INSERT_PERIOD_S}          # calibrated at 23 C, see docs")
+                lines.append(f"period_s = {INSERT_PERIOD_S}          # the earlier calibration (shear_plane CDT form): the warm start's state was run at it")
     path = os.path.join(HERE, f"{fid}_{T}C.toml")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
