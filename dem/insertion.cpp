@@ -177,7 +177,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
           // meets an overlap near r. Found in session 25: the relaxation's clamp to the region's
           // face put a sphere's centre exactly on check_spread's channel side wall (z = 0.0144 m,
           // the regions' lower face), where it slid untouched for 3 ms until a neighbour pushed it
-          // 1e-8 m to the front and the energy alarm stopped the run (800 C, seed 2, t = 3.904 s).
+          // to the front and the overlap alarm stopped the run (800 C, seed 2, t = 3.904 s).
           // Push it to the front, as for an infinite plane.
           dir = w->normal;
           ov = r - h;
