@@ -88,8 +88,7 @@ inline void closest_on_finite(const WallElement& w, const Vec3& p, double h, Clo
 }
 }  // namespace
 
-double closest_point_either_side(const WallElement& w, const Vec3& p, ClosestPoint& out) {
-  const double h = dot(p - w.origin, w.normal);
+void closest_point_at_height(const WallElement& w, const Vec3& p, double h, ClosestPoint& out) {
   if (w.infinite) {
     out.point = p - w.normal * h;
     out.dist = std::fabs(h);
@@ -97,13 +96,19 @@ double closest_point_either_side(const WallElement& w, const Vec3& p, ClosestPoi
   } else {
     closest_on_finite(w, p, h, out);
   }
+}
+
+double closest_point_either_side(const WallElement& w, const Vec3& p, ClosestPoint& out) {
+  const double h = dot(p - w.origin, w.normal);
+  closest_point_at_height(w, p, h, out);
   return h;
 }
 
 bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out) {
   const double h = dot(p - w.origin, w.normal);
-  if (!w.infinite && h <= 0) return false;  // the back of a one-sided element: no contact
-  return closest_point_either_side(w, p, out) > 0;
+  if (h <= 0 && !w.infinite) return false;  // the back of a one-sided element: no contact
+  closest_point_at_height(w, p, h, out);
+  return h > 0;
 }
 
 std::vector<WallElement> read_stl(const std::string& path, double scale, int material, int group) {

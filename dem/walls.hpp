@@ -38,14 +38,22 @@ bool closest_point(const WallElement& w, const Vec3& p, ClosestPoint& out);
 // overlap near R the moment it is pushed to the front (dem/insertion.cpp, session 25).
 double closest_point_either_side(const WallElement& w, const Vec3& p, ClosestPoint& out);
 
+// Both of the above once the centre's signed height h over the element's plane (m) is known: the
+// closest point on either side, so a caller that has h computes it once.
+void closest_point_at_height(const WallElement& w, const Vec3& p, double h, ClosestPoint& out);
+
 // The contact test's form (DemSystem::compute_forces): true when p's distance to the element is
 // below R and above 0, with the closest point in `out`. A centre at R (m) or more from the
 // element's plane is at R or more from the element, so most of a step's wall candidates (within
 // the skin, not touching) are rejected here, inline, without the projection and edge tests of
 // closest_point (10.5% of a check_spread run's samples before, perf, session 24).
 inline bool touches_within(const WallElement& w, const Vec3& p, double R, ClosestPoint& out) {
-  if (!(std::fabs(dot(p - w.origin, w.normal)) < R)) return false;
-  return closest_point(w, p, out) && out.dist < R && out.dist > 0;
+  // In front (one-sided elements; an infinite plane's back is out too) and within R of the plane.
+  // Then the distance to the element is >= h > 0, so only its bound by R is left to test.
+  const double h = dot(p - w.origin, w.normal);
+  if (!(h > 0 && h < R)) return false;
+  closest_point_at_height(w, p, h, out);
+  return out.dist < R;
 }
 
 WallElement make_plane(const Vec3& origin, const Vec3& normal, int material, int group);

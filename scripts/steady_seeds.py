@@ -19,7 +19,7 @@ the case's own period, 0.03 s).
 Cost, measured (sessions 10-12, one thread each, both cores busy): 31-44 min a run; 15 runs (5
 temperatures x 3 seeds) are about 9 core-hours.
 """
-import argparse, json, os, subprocess, sys, tomllib
+import argparse, functools, json, os, subprocess, sys, tomllib
 from concurrent.futures import ThreadPoolExecutor
 
 DURATION_S = {23: 3.5, 200: 3.5, 400: 3.5, 600: 4.0, 800: 5.0}
@@ -52,13 +52,18 @@ def case_path(T):
     return os.path.join(ROOT, "cases", "incline_hightemp", f"quick_{T}C.toml")
 
 
+@functools.cache
+def case_inserts(T):
+    """the case's [[insert]] tables, read once"""
+    with open(case_path(T), "rb") as fh:
+        return tomllib.load(fh).get("insert", [])
+
+
 def period_sets(T):
     """--set options giving every insertion region with a period_s the period asked (none without --period)"""
     if args.period is None:
         return []
-    with open(case_path(T), "rb") as fh:
-        inserts = tomllib.load(fh).get("insert", [])
-    idx = [i for i, r in enumerate(inserts) if "period_s" in r]
+    idx = [i for i, r in enumerate(case_inserts(T)) if "period_s" in r]
     if not idx:
         sys.exit(f"steady_seeds.py: {case_path(T)} has no repeating insertion region (period_s) for --period")
     return [x for i in idx for x in ("--set", f"insert.{i}.period_s={args.period!r}")]
@@ -66,8 +71,7 @@ def period_sets(T):
 
 def case_period(T):
     """the insertion period of the case's repeating regions, s (they share one)"""
-    with open(case_path(T), "rb") as fh:
-        periods = {r["period_s"] for r in tomllib.load(fh).get("insert", []) if "period_s" in r}
+    periods = {r["period_s"] for r in case_inserts(T) if "period_s" in r}
     if len(periods) != 1:
         sys.exit(f"steady_seeds.py: {case_path(T)}: expected one period_s over its repeating regions, found {sorted(periods)}")
     return periods.pop()

@@ -7,6 +7,8 @@ Usage: check_steady_seeds.py SCRIPTS_DIR WORK_DIR"""
 import json, os, shutil, subprocess, sys
 
 scripts, work = sys.argv[1], sys.argv[2]
+sys.path.insert(0, scripts)
+import run_series as rs  # noqa: E402  (the calibrated period the cases carry)
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 failures = []
@@ -39,7 +41,7 @@ p = subprocess.run([sys.executable, os.path.join(scripts, "steady_seeds.py"), wo
 out = p.stdout + p.stderr
 cmds = [l for l in out.splitlines() if " run " in l]
 check("no --period: the case's period names the run", p.returncode == 0 and len(cmds) == 1 and
-      os.path.join(work, "23C_P0.0415 ") in cmds[0] + " " and "period_s=" not in cmds[0], out)
+      os.path.join(work, f"23C_P{rs.CALIBRATED_PERIOD_S['liggghts']:g} ") in cmds[0] + " " and "period_s=" not in cmds[0], out)
 
 # seed 1 completed, seed 2 stopped with a checkpoint
 d1, d2 = os.path.join(work, "23C_P0.0365"), os.path.join(work, "23C_P0.0365_s2")

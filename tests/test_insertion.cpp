@@ -149,7 +149,7 @@ TEST_CASE("insertion keeps centres off the back of a one-sided finite wall", "[i
   // (region A, as check_spread's inlet regions lie on its channel side wall) or 0.1 mm behind it
   // (region B). The contact loop sees no contact for a centre on or behind a finite element, so a
   // sphere placed there slides untouched until a neighbour nudges it to the front, where it meets
-  // an overlap near its radius: check_spread 800 C seed 2 stopped on the energy alarm at
+  // an overlap near its radius: check_spread 800 C seed 2 stopped on the overlap alarm at
   // t = 3.904 s that way (session 25; the relaxation's clamp had put a centre at z = 0.0144 m, on
   // the wall). Every sphere must stand in front of the wall and clear it, one-off and top-up.
   Mat m;

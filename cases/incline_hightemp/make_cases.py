@@ -97,7 +97,7 @@ def fidelity(name):
         # tool: docs/cases/incline_hightemp.md, "Session 14: a warm start". It measures no t_s or
         # beta_0: those belong to a start from the empty plane.
         return dict(E_scale=1e-4, dt=1.5e-6, duration=1.5, L2=0.080, strip=True, strip_w=STRIP_W,
-                    initial_state="states/steady_23C.h5",
+                    initial_state="states/steady_23C.h5", period=INSERT_PERIOD_S,
                     note=f"warm start from the 23 C steady strip, periodic strip {STRIP_W * 1e3:.3f} mm wide, E/1e4, first 80 mm of the plane, 1.5 s")
     return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=STRIP_W,
                 period=CALIBRATED_PERIOD_S, note=f"periodic strip {STRIP_W * 1e3:.3f} mm wide across the inlet, E/1e4, first 80 mm of the plane, 3 s")
@@ -318,10 +318,9 @@ def write(fid, T):
             f'distribution = "{dist}"',
         ]
         if periodic:
-            if "period" in f:
-                lines.append(f"period_s = {f['period']}          # the 23 C calibration with LIGGGHTS's CDT form (session 20-21), see docs")
-            else:
-                lines.append(f"period_s = {INSERT_PERIOD_S}          # the earlier calibration (shear_plane CDT form): the warm start's state was run at it")
+            why = ("the 23 C calibration with LIGGGHTS's CDT form (session 20-21), see docs" if f["period"] == CALIBRATED_PERIOD_S
+                   else "the earlier calibration (shear_plane CDT form): the warm start's state was run at it")
+            lines.append(f"period_s = {f['period']}          # {why}")
     path = os.path.join(HERE, f"{fid}_{T}C.toml")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
