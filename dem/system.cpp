@@ -815,10 +815,21 @@ void DemSystem::compute_forces() {
   // bytes of stores each (12% of this loop's time in the quick hopper, session 15, perf annotate),
   // and a particle's candidates past the 32nd were ignored. The particles are split in contiguous
   // shares re-cut from the threads' measured times, as the pairs are (balanced_split.hpp).
+  //
+  // Each thread's scratch is followed by at least one cache line (64 bytes) no thread writes, so no
+  // line holds two threads' entries. Packed end to end, the two threads' few entries (a strip's
+  // particles have 2-3 wall candidates) shared lines that both wrote for every particle near a
+  // wall: on the production strip that false sharing made this loop cost 3.9x the CPU time on 2
+  // threads that it costs on 1, and the whole step no faster on 2 threads than on 1
+  // (docs/performance.md, session 26).
   const size_t n_cand_max = max_wall_candidates_;
-  if (wall_cp_scratch_.size() < n_cand_max * size_t(omp_get_max_threads())) {
-    wall_cp_scratch_.resize(n_cand_max * size_t(omp_get_max_threads()));
-    wall_touch_scratch_.resize(wall_cp_scratch_.size());
+  constexpr size_t kLine = 64;
+  const size_t cp_stride = n_cand_max + (kLine + sizeof(ClosestPoint) - 1) / sizeof(ClosestPoint);
+  const size_t touch_stride = n_cand_max + kLine;
+  if (wall_cp_scratch_.size() < cp_stride * size_t(omp_get_max_threads()) ||
+      wall_touch_scratch_.size() < touch_stride * size_t(omp_get_max_threads())) {
+    wall_cp_scratch_.resize(cp_stride * size_t(omp_get_max_threads()));
+    wall_touch_scratch_.resize(touch_stride * size_t(omp_get_max_threads()));
   }
   particle_split_.prepare(nl, omp_get_max_threads());
   ClosestPoint* const cp_scratch = wall_cp_scratch_.data();
@@ -826,8 +837,8 @@ void DemSystem::compute_forces() {
 #pragma omp parallel if (nl > kMinParallel)
   {
   const int tid = omp_get_thread_num(), team = omp_get_num_threads();
-  ClosestPoint* const cps = cp_scratch + size_t(tid) * n_cand_max;
-  unsigned char* const touch = touch_scratch + size_t(tid) * n_cand_max;
+  ClosestPoint* const cps = cp_scratch + size_t(tid) * cp_stride;
+  unsigned char* const touch = touch_scratch + size_t(tid) * touch_stride;
   const BalancedSplit::Range share = particle_split_.range(tid, team);
   const double t0 = omp_get_wtime();
   for (size_t i = share.lo; i < share.hi; ++i) {
