@@ -54,6 +54,19 @@ double DemSystem::max_radius() const {
 }
 
 // ---------------------------------------------------------------- integration
+// Whether any particle in [lo, hi) not yet marked may have crossed outlet plane o: branch-free, so
+// that the common answer (none) costs one vectorised pass. It errs towards yes: a centre within
+// 1e-12 m of the plane counts, so a difference in rounding between this form and apply_outlets'
+// test cannot lose a crossing; apply_outlets decides.
+static int outlet_scan(const OutletPlane& o, const Vec3* __restrict xp, const char* __restrict rm, size_t lo, size_t hi) {
+  const double ox = o.origin.x, oy = o.origin.y, oz = o.origin.z, nx = o.normal.x, ny = o.normal.y, nz = o.normal.z;
+  int hit = 0;
+#pragma omp simd reduction(| : hit)
+  for (size_t i = lo; i < hi; ++i)
+    hit |= int(rm[i] == 0) & int((xp[i].x - ox) * nx + (xp[i].y - oy) * ny + (xp[i].z - oz) * nz > -1e-12);
+  return hit;
+}
+
 void DemSystem::integrate_first_half() {
   const double h = 0.5 * settings.dt, dt = settings.dt;
   const size_t n = p.n_local;
@@ -76,9 +89,19 @@ void DemSystem::integrate_first_half() {
   const Vec3* gshift = ghost_shift_.data();
   const size_t ng = ghost_owner_.size();
   double d2max = 0;  // a max is exact in any order: the same for every thread count
+  // The outlets' scan (apply_outlets) runs here, each thread over the positions it has just
+  // written: run serially after the step, the master thread read every particle's position, and
+  // the next kick's writes to the other thread's positions then had to take those lines back from
+  // the master's cache (the second thread's kick took 2.7x the first's on the production strip,
+  // docs/performance.md, session 26).
+  removed.resize(n, 0);
+  const char* __restrict rm = removed.data();
+  const OutletPlane* outl = outlets.data();
+  const size_t n_outlets = outlets.size();
+  int hit = 0;
   // The gather's split (compute_forces): each thread kicks the particles whose forces it summed.
   particle_split_.prepare(n, omp_get_max_threads());
-#pragma omp parallel reduction(max : d2max) if (n > kMinParallel)
+#pragma omp parallel reduction(max : d2max) reduction(| : hit) if (n > kMinParallel)
   {
     const BalancedSplit::Range share = particle_split_.range(omp_get_thread_num(), omp_get_num_threads());
     // One loop, specialised at compile time on whether it also measures the displacement.
@@ -106,8 +129,12 @@ void DemSystem::integrate_first_half() {
     } else {
       kick(std::false_type{});
     }
+    for (size_t o = 0; o < n_outlets; ++o) hit |= outlet_scan(outl[o], x, rm, share.lo, share.hi);
   }
   d2max_at_kick_ = d2max;
+  outlet_hit_at_kick_ = hit != 0;
+  outlet_scan_valid_ = true;
+  outlet_scan_n_ = n;
 }
 
 void DemSystem::pin_thread_shares(const std::vector<double>& shares) {
@@ -252,6 +279,7 @@ const KeyedHistory* find_key(const std::vector<KeyedHistory>& v, uint64_t k) {
 void DemSystem::rebuild() {
   auto t0 = clk::now();
   ++rebuilds;
+  outlet_scan_valid_ = false;  // positions wrap and particles move in the arrays below
   const size_t nl_old = p.n_local;
   removed.resize(nl_old, 0);
 
@@ -975,22 +1003,18 @@ void DemSystem::run(long n) {
 void DemSystem::apply_outlets() {
   if (outlets.empty()) return;
   removed.resize(p.n_local, 0);
-  // A branch-free scan first: on most steps no particle crosses, and the loop below (which books
-  // the events in index order) is skipped. It flagged 3.3% of a check_spread run's samples as a
-  // scalar loop (perf, session 24). The scan errs towards running the loop: a particle within
-  // 1e-12 m of a plane counts, so a difference in rounding between the two forms cannot lose a
-  // crossing; the loop decides as before.
-  {
-    const size_t n = p.n_local;
-    const Vec3* __restrict xp = p.pos.data();
-    const char* __restrict rm = removed.data();
+  // A branch-free scan first (outlet_scan): on most steps no particle crosses, and the loop below
+  // (which books the events in index order) is skipped. As a scalar loop it took 3.3% of a
+  // check_spread run's samples (perf, session 24). The scan ran in this step's kick
+  // (integrate_first_half) over the same positions, unless a rebuild since has wrapped periodic
+  // coordinates or reordered the particles, or this is called outside step(): then it runs here.
+  const bool scanned = outlet_scan_valid_ && outlet_scan_n_ == p.n_local;
+  outlet_scan_valid_ = false;
+  if (scanned) {
+    if (!outlet_hit_at_kick_) return;
+  } else {
     int hit = 0;
-    for (const OutletPlane& o : outlets) {
-      const double ox = o.origin.x, oy = o.origin.y, oz = o.origin.z, nx = o.normal.x, ny = o.normal.y, nz = o.normal.z;
-#pragma omp simd reduction(| : hit)
-      for (size_t i = 0; i < n; ++i)
-        hit |= int(rm[i] == 0) & int((xp[i].x - ox) * nx + (xp[i].y - oy) * ny + (xp[i].z - oz) * nz > -1e-12);
-    }
+    for (const OutletPlane& o : outlets) hit |= outlet_scan(o, p.pos.data(), removed.data(), 0, p.n_local);
     if (!hit) return;
   }
   bool any = false;
