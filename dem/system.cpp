@@ -358,10 +358,10 @@ void DemSystem::rebuild() {
   };
   // Only the front touches at this build, which is where the next evaluation happens: tail pairs
   // start without history (as a contact that opened loses it).
-  for (size_t k = 0; k < pairs_.size(); ++k) {
-    if (old_pairs.empty()) break;
-    if (!in_front(k)) continue;
-    find_pair(p.id[pairs_[k].a], p.id[owner(pairs_[k].b)], pair_shear_[k], pair_roll_[k]);
+  if (!old_pairs.empty()) {
+#pragma omp parallel for schedule(static) if (pairs_.size() > kMinParallel)
+    for (size_t k = 0; k < pairs_.size(); ++k)
+      if (in_front(k)) find_pair(p.id[pairs_[k].a], p.id[owner(pairs_[k].b)], pair_shear_[k], pair_roll_[k]);
   }
   build_walls();
   if (!old_walls.empty())
@@ -498,27 +498,34 @@ void DemSystem::build_pairs() {
   // evaluates a block is mostly the one that gathers its results.
   const size_t np = pairs_.size();
   {
-    std::vector<double> gap(np);
-    for (size_t k = 0; k < np; ++k) {
-      const uint32_t a = pairs_[k].a, b = pairs_[k].b;
-      const double rs = rad[a] + rad[b], d2 = norm2(pos[a] - pos[b]);
-      gap[k] = d2 < rs * rs ? -1.0 : std::sqrt(d2) - rs;  // -1: touching (the front)
-    }
-    std::vector<uint32_t> order(np);
-    for (size_t k = 0; k < np; ++k) order[k] = uint32_t(k);
+    // Blocks are laid out independently, so the threads take whole blocks; the order within a
+    // block is set by the data alone (gap, then build order), whatever the thread count. Serial,
+    // this took 4 ms of a rebuild's 10 on the production strip (62,000 pairs; session 26).
     const size_t nb = (np + kBlockPairs - 1) / kBlockPairs;
-    block_front_end_.resize(nb);
-    block_active_end_.resize(nb);
-    for (size_t bl = 0; bl < nb; ++bl) {
-      const auto b0 = order.begin() + bl * kBlockPairs, b1 = order.begin() + std::min(np, (bl + 1) * kBlockPairs);
-      std::stable_sort(b0, b1, [&](uint32_t u, uint32_t w) { return gap[u] < gap[w]; });
-      block_front_end_[bl] = uint32_t(std::partition_point(b0, b1, [&](uint32_t u) { return gap[u] < 0; }) - order.begin());
-    }
+    std::vector<double> gap(np);
+    std::vector<uint32_t> order(np);
     std::vector<PairEntry> sorted(np);
     pair_gap_.resize(np);
-    for (size_t k = 0; k < np; ++k) {
-      sorted[k] = pairs_[order[k]];
-      pair_gap_[k] = gap[order[k]];
+    block_front_end_.resize(nb);
+    block_active_end_.resize(nb);
+#pragma omp parallel for schedule(static) if (nb > 2)
+    for (size_t bl = 0; bl < nb; ++bl) {
+      const size_t k0 = bl * kBlockPairs, k1 = std::min(np, (bl + 1) * kBlockPairs);
+      for (size_t k = k0; k < k1; ++k) {
+        const uint32_t a = pairs_[k].a, b = pairs_[k].b;
+        const double rs = rad[a] + rad[b], d2 = norm2(pos[a] - pos[b]);
+        gap[k] = d2 < rs * rs ? -1.0 : std::sqrt(d2) - rs;  // -1: touching (the front)
+        order[k] = uint32_t(k);
+      }
+      // The front (touching) in build order, then the tail by gap, ties in build order: the order
+      // a stable sort by gap gives.
+      const auto b0 = order.begin() + k0, b1 = order.begin() + k1;
+      std::stable_sort(b0, b1, [&](uint32_t u, uint32_t w) { return gap[u] < gap[w]; });
+      block_front_end_[bl] = uint32_t(std::partition_point(b0, b1, [&](uint32_t u) { return gap[u] < 0; }) - order.begin());
+      for (size_t k = k0; k < k1; ++k) {
+        sorted[k] = pairs_[order[k]];
+        pair_gap_[k] = gap[order[k]];
+      }
     }
     pairs_.swap(sorted);
   }

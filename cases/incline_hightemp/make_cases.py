@@ -52,6 +52,9 @@ SPREAD_LANE_W = STRIP_W * (0.0400 / 0.0254 - 1.0)
 # the full-width figure compared with Table 3.9's 12.7 g/s (experiment) and 2 x beta_1 (model).
 
 
+OUTLET_DELETE_WITHIN_S = 150e-6  # s: contact.outlet_delete_within_steps x dt (100 steps of the quick forms)
+
+
 def fidelity(name):
     if name == "full":
         return dict(E_scale=1.0, dt=2.0e-8, duration=20.0, L2=0.2463, strip=False, period=CALIBRATED_PERIOD_S,
@@ -188,7 +191,14 @@ def write(fid, T):
         "[contact]",
         'rolling = "cdt"                     # section 3.2.1: CDT only',
         "skin_m = 235.6e-6                   # section 3.3.1",
-    ] + (["outlet_delete_within_steps = 100    # as every steady run (docs/performance.md, Session 8)"] if f.get("initial_state") else []) + [
+        # A particle past the outlet is deleted within 150 us (100 steps at the E/1e4 forms' 1.5 us):
+        # every reported run of these cases used it (as `--set`, sessions 8-25). Deleting each at
+        # the next step rebuilt the lists at almost every outflow event: 21% of a quick run's time
+        # on 2 threads (docs/performance.md, session 26). The deleted sphere is past the plane's
+        # end, falling, and touches nothing on the plane.
+        f"outlet_delete_within_steps = {max(1, round(OUTLET_DELETE_WITHIN_S / f['dt']))}"
+        + "    # within 150 us of crossing, as every reported run (docs/performance.md, sessions 8 and 26)",
+    ] + [
         "",
         "[domain]",
     ]
