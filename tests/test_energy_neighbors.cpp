@@ -130,7 +130,7 @@ TEST_CASE("contact set equals brute force in a list of many blocks, and when rad
 // The determinism tests' flow: 4000 spheres (above the serial threshold) sliding on a floor for
 // 1500 steps, which cross list rebuilds; `shares` pins the threads' split of the work (empty: the
 // split re-cut from measured times, as in a run).
-static DemSystem determinism_box(int threads, const std::vector<double>& shares = {}) {
+static DemSystem determinism_box(int threads, const std::vector<double>& shares = {}, bool outlet = false) {
   omp_set_num_threads(threads);
   Mat m;
   m.E = 2.52e8;
@@ -140,6 +140,12 @@ static DemSystem determinism_box(int threads, const std::vector<double>& shares 
   sys.settings.periodic[2] = false;
   sys.settings.box_lo.z = -0.01;
   sys.settings.box_hi.z = 0.05;
+  if (outlet) {
+    // A plane across the flow at 80% of the box: the particles beyond it leave at the first step,
+    // others cross it later; each is deleted within 50 steps (the batched removal's path).
+    sys.outlets.push_back({{0.8 * sys.settings.box_hi.x, 0, 0}, {1, 0, 0}, "across"});
+    sys.settings.outlet_delete_within_steps = 50;
+  }
   if (!shares.empty()) sys.pin_thread_shares(shares);
   sys.run(1500);
   omp_set_num_threads(omp_get_num_procs());
@@ -159,6 +165,26 @@ static void check_bit_identical(const DemSystem& a, const DemSystem& b) {
 
 TEST_CASE("a 2-thread run equals a 1-thread run bit for bit", "[determinism]") {
   check_bit_identical(determinism_box(1), determinism_box(2));
+}
+
+TEST_CASE("with an outlet, a 2-thread run equals a 1-thread run bit for bit, outflow events included", "[determinism][outlet]") {
+  // The outlets' scan runs inside the first half-kick, each thread over its own share
+  // (integrate_first_half), and serially only after a rebuild: the events and the state must not
+  // depend on which of the two found a crossing, or on the thread count.
+  const DemSystem a = determinism_box(1, {}, true), b = determinism_box(2, {}, true),
+                  c = determinism_box(2, {0.1, 0.9}, true);
+  REQUIRE(a.outlet_events.size() > 100);  // the first step's removals and later crossings
+  for (const DemSystem* o : {&b, &c}) {
+    REQUIRE(o->outlet_events.size() == a.outlet_events.size());
+    bool same = true;
+    for (size_t k = 0; k < a.outlet_events.size(); ++k)
+      same = same && o->outlet_events[k].t == a.outlet_events[k].t && o->outlet_events[k].id == a.outlet_events[k].id &&
+             o->outlet_events[k].pos == a.outlet_events[k].pos && o->outlet_events[k].vel == a.outlet_events[k].vel;
+    CHECK(same);
+    check_bit_identical(a, *o);
+  }
+  // Crossings after the first step: the scan in the kick found them, not only the first step's.
+  CHECK(a.outlet_events.back().t > a.outlet_events.front().t);
 }
 
 TEST_CASE("a pinned lopsided split of the threads' work changes no result", "[determinism]") {
