@@ -134,7 +134,6 @@ void DemSystem::integrate_first_half() {
   d2max_at_kick_ = d2max;
   outlet_hit_at_kick_ = hit != 0;
   outlet_scan_valid_ = true;
-  outlet_scan_n_ = n;
 }
 
 void DemSystem::pin_thread_shares(const std::vector<double>& shares) {
@@ -1015,7 +1014,7 @@ void DemSystem::apply_outlets() {
   // check_spread run's samples (perf, session 24). The scan ran in this step's kick
   // (integrate_first_half) over the same positions, unless a rebuild since has wrapped periodic
   // coordinates or reordered the particles, or this is called outside step(): then it runs here.
-  const bool scanned = outlet_scan_valid_ && outlet_scan_n_ == p.n_local;
+  const bool scanned = outlet_scan_valid_;  // nothing adds or removes particles between the kick and here but a rebuild
   outlet_scan_valid_ = false;
   if (scanned) {
     if (!outlet_hit_at_kick_) return;

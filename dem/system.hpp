@@ -253,7 +253,6 @@ private:
   // The outlets' scan of this step's kick (integrate_first_half): whether a particle may have
   // crossed, valid until a rebuild moves the particles (apply_outlets).
   bool outlet_hit_at_kick_ = true, outlet_scan_valid_ = false;
-  size_t outlet_scan_n_ = 0;  // the particles the scan saw
   std::vector<unsigned char> pair_touch_;  // per pair: touching at this evaluation (the sweep's flag)
 
   // The threads' shares of the pair loop (by block) and of the per-particle loops (the gather and
