@@ -13,6 +13,13 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # sqrt without errno: the code never reads errno, and with it GCC cannot vectorize the contact
 # batches (dem/contact_batch.hpp) because each sqrt might write memory. Results are unchanged.
 add_compile_options(-fno-math-errno)
+# No floating-point traps: the code never enables FP exceptions (no feenableexcept), so an
+# operation whose result a select then discards may be computed anyway. Without this, GCC will not
+# if-convert the contact batches' selects (`c > 0 ? a * b : 0`) without AVX-512's masked operations,
+# and on an AVX2-only machine (AMD EPYC Zen 3) left contact_batch.hpp wholly scalar: "not vectorized:
+# control flow in loop", no vsqrtpd in system.o (docs/performance.md, session 27). IEEE results of
+# every operation are unchanged; only which lanes are computed changes.
+add_compile_options(-fno-trapping-math)
 # The contact batches use the machine's widest vector units (AVX2/AVX-512 on the CI kind) when
 # built for the build machine itself; switch off for a binary that must run on older x86-64.
 option(GRANSOL_NATIVE "Compile for the build machine's instruction set (-march=native)" ON)

@@ -3,8 +3,11 @@
 withheld effect first in every trial, answer 'no significant gap' for the no-effect trial, and
 report the shrinkage within 15% of the true value; and the design-power prediction (analysis/gap.hpp)
 must call each of these trials' effects likely to be found (p_first > 0.5), as they are."""
-import json, subprocess, sys
+import json, shutil, subprocess, sys
 gransol, spec, out = sys.argv[1:4]
+# `gransol diagnose` reuses the completed runs it finds in OUT (a resumable campaign); a test must not
+# pass on runs an earlier binary made, so it starts from an empty directory every time.
+shutil.rmtree(out, ignore_errors=True)
 subprocess.run([gransol, "diagnose", "selfcheck", spec, "--out", out, "--jobs", "2"], check=True)
 r = json.load(open(out + "/selfcheck.json"))
 for t in r["trial_results"]:
