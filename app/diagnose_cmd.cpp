@@ -6,6 +6,7 @@
 // DIR/runs/<label>; a run whose summary.json says "completed" is reused, so shards merge by
 // running again without --shard once every shard has finished.
 #include "case.hpp"
+#include "simulation.hpp"  // git_revision()
 #include "checked_toml.hpp"
 #include "materials/toml_text.hpp"
 #include "effects.hpp"
@@ -199,6 +200,16 @@ bool run_done(const std::string& dir, const std::string* text = nullptr) {
   return !text || slurp(dir + "/case.toml") == *text;
 }
 
+// The gransol revision that made a run (summary.json's metadata; "" when it is not there).
+std::string run_revision(const std::string& dir) {
+  const std::string s = slurp(dir + "/summary.json");
+  const std::string key = "\"git_revision\": \"";
+  const size_t i = s.find(key);
+  if (i == std::string::npos) return "";
+  const size_t j = s.find('"', i + key.size());
+  return j == std::string::npos ? "" : s.substr(i + key.size(), j - i - key.size());
+}
+
 // An earlier attempt at exactly this case that ended unstable (deterministic: not rerun).
 bool run_failed_before(const std::string& dir, const std::string& text) {
   return slurp(dir + "/run.json").find("\"status\": \"unstable\"") != std::string::npos && slurp(dir + "/case.toml") == text;
@@ -211,12 +222,20 @@ std::set<std::string> execute(const Plan& plan, const std::string& out, int jobs
   fs::create_directories(out + "/cases");
   fs::create_directories(out + "/runs");
   std::vector<size_t> todo;
+  std::map<std::string, std::vector<std::string>> reused_other_rev;  // revision -> labels
   for (size_t k = 0; k < plan.runs.size(); ++k) {
     if (int(k % size_t(shard_n)) != shard_i) continue;
     const std::string d = out + "/runs/" + plan.runs[k].label;
     if (run_failed_before(d, plan.runs[k].text)) { failed_labels.insert(plan.runs[k].label); continue; }
     if (!run_done(d, &plan.runs[k].text)) todo.push_back(k);
+    else if (const std::string rev = run_revision(d); rev != git_revision()) reused_other_rev[rev].push_back(plan.runs[k].label);
   }
+  // Reuse is by case text alone, so that an analysis-only change can re-read a campaign's runs; say
+  // when a reused run was made by another build, since its results may differ from this one's.
+  for (const auto& [rev, labels] : reused_other_rev)
+    std::cerr << "diagnose: note: " << labels.size() << " reused run(s) were made by gransol " << (rev.empty() ? "(unknown)" : rev)
+              << ", not by this binary (" << git_revision() << "), for example " << out << "/runs/" << labels.front()
+              << "; delete them to run them again with this binary\n";
   std::cerr << "diagnose: " << plan.runs.size() << " runs in the plan, " << todo.size() << " to run here (shard " << shard_i << "/"
             << shard_n << ", " << jobs << " at a time)\n";
   char self[4096];

@@ -88,6 +88,12 @@ set_tests_properties(diagnose_shard_merge PROPERTIES LABELS diagnosis DEPENDS di
   PASS_REGULAR_EXPRESSION "13 runs in the plan, 0 to run here \\(shard 1/2.*shard 1/2 done; run again without --shard to merge")
 set_tests_properties(diagnose_selfcheck_small PROPERTIES FIXTURES_SETUP selfcheck_small)
 set_tests_properties(diagnose_shard_merge PROPERTIES FIXTURES_REQUIRED selfcheck_small)
+# A reused run made by another build is named (reuse goes by case text, so an analysis-only change
+# can re-read a campaign): the selfcheck's runs copied, their revision rewritten, then re-planned.
+add_test(NAME diagnose_names_runs_of_another_build
+         COMMAND sh -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/selfcheck_oldrev' && cp -r '${CMAKE_CURRENT_BINARY_DIR}/selfcheck_small' '${CMAKE_CURRENT_BINARY_DIR}/selfcheck_oldrev' && sed -i 's/\"git_revision\": \"[^\"]*\"/\"git_revision\": \"0000000-test\"/' '${CMAKE_CURRENT_BINARY_DIR}'/selfcheck_oldrev/runs/*/summary.json && '$<TARGET_FILE:gransol>' diagnose selfcheck '${CMAKE_SOURCE_DIR}/cases/diagnosis/selfcheck_small.toml' --out '${CMAKE_CURRENT_BINARY_DIR}/selfcheck_oldrev' --shard 1/2")
+set_tests_properties(diagnose_names_runs_of_another_build PROPERTIES LABELS diagnosis FIXTURES_REQUIRED selfcheck_small
+  PASS_REGULAR_EXPRESSION "reused run\\(s\\) were made by gransol 0000000-test, not by this binary.*13 runs in the plan, 0 to run here")
 # The Chapter 3 full geometry (real stiffness) takes its first fill and 500 steps without the overlap
 # alarm. Before session 5 its resin inlet planes faced away from the inlet and step 100 stopped the
 # run with a 68.6% overlap (particles thrown out at 413 m/s).
