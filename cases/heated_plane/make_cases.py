@@ -45,6 +45,11 @@ def write(name, coupling):
         'rolling = "cdt"',
         "skin_m = 117.8e-6",
         "max_overlap_fraction = 0.1         # soft contacts (E / 1e4)",
+        # A particle past the outlet is deleted within 150 us (75 steps) of crossing, not at the next
+        # step: each deletion forces a list rebuild. Session 27 (docs/cases/heated_plane.md): the
+        # heated strip, two-way, 838 s -> 728 s, its observables within the seed spread. The
+        # records of sessions 1-9 were made with 1 (the old default); --set contact.outlet_delete_within_steps=1.
+        "outlet_delete_within_steps = 75    # 150 us / dt (as cases/incline_hightemp, docs/performance.md sessions 8, 26)",
         "[domain]",
         "lo_m = [-0.001, 0.0, -0.001]",
         "hi_m = [0.055, 0.005, 0.03]",
