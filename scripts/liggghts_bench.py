@@ -2,7 +2,8 @@
 """Times LIGGGHTS 3.8 on the same settled bed that `gransol bench` times, on this machine.
 
 Issue 2 sets gransol's speed target against LIGGGHTS-PUBLIC 3.8 (serial, -O2: 6.1e6 particle-steps/s
-"on this machine's kind"). The kind's hosts differ by a factor of about 3.5 in gransol's own speed
+"on this machine's kind"). The kind's hosts differ: gransol ran 2.0-3.1x slower on session 27's
+AMD host than on session 26's Intel one, LIGGGHTS 1.9-2.6x slower than the issue's figure
 (docs/performance.md, session 27), so a ratio is only fair when both programs run on one host.
 Debian 12 packages LIGGGHTS 3.8.0 (`apt-get install liggghts`, a benchmarking tool only: gransol
 neither links nor calls it). This script:

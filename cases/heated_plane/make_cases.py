@@ -15,6 +15,13 @@ Variants: coupling = two_way | one_way | off (the fixed-temperature run).
 """
 import os
 HERE = os.path.dirname(os.path.abspath(__file__))
+DT_TEXT = "2e-6"  # s, the quick forms' time step (16% of the smallest particle's Rayleigh time), as written
+DT_S = float(DT_TEXT)
+# s: a particle past the outlet is deleted within this time of crossing, not at the next step (each
+# deletion forces a list rebuild); the window of cases/incline_hightemp/make_cases.py (docs/performance.md
+# sessions 8 and 26; measured on these cases in docs/cases/heated_plane.md, session 27). The records of
+# sessions 1-9 were made deleting at the next step: --set contact.outlet_delete_within_steps=1.
+OUTLET_DELETE_WITHIN_S = 150e-6
 
 CASES = {
     # name: (particle T K, floor bc lines, thermal extra lines)
@@ -33,7 +40,7 @@ def write(name, coupling):
         "[run]",
         f'name = "heated_plane_quick_{name}_{coupling}"',
         "duration_s = 0.8",
-        "dt_s = 2e-6",
+        f"dt_s = {DT_TEXT}",
         "seed = 1",
         "[output]",
         "timeseries_interval_s = 0.005",
@@ -45,11 +52,7 @@ def write(name, coupling):
         'rolling = "cdt"',
         "skin_m = 117.8e-6",
         "max_overlap_fraction = 0.1         # soft contacts (E / 1e4)",
-        # A particle past the outlet is deleted within 150 us (75 steps) of crossing, not at the next
-        # step: each deletion forces a list rebuild. Session 27 (docs/cases/heated_plane.md): the
-        # heated strip, two-way, 838 s -> 728 s, its observables within the seed spread. The
-        # records of sessions 1-9 were made with 1 (the old default); --set contact.outlet_delete_within_steps=1.
-        "outlet_delete_within_steps = 75    # 150 us / dt (as cases/incline_hightemp, docs/performance.md sessions 8, 26)",
+        f"outlet_delete_within_steps = {round(OUTLET_DELETE_WITHIN_S / DT_S)}    # 150 us / dt (as cases/incline_hightemp, docs/performance.md sessions 8, 26)",
         "[domain]",
         "lo_m = [-0.001, 0.0, -0.001]",
         "hi_m = [0.055, 0.005, 0.03]",
