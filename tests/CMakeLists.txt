@@ -42,6 +42,12 @@ set_tests_properties(figure3_7_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESS
 add_test(NAME hopper_transient_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_hopper_transient.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/hopper_transient_check)
 set_tests_properties(hopper_transient_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all hopper-transient checks passed")
+# Every shipped run case passes `gransol info`, and every cases/<study>/make_cases.py, run on a
+# copy of cases/, writes exactly the shipped files, byte for byte (tests/check_cases.py).
+add_test(NAME shipped_cases_parse_and_match_generators
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_cases.py $<TARGET_FILE:gransol>
+          ${CMAKE_SOURCE_DIR}/cases ${CMAKE_BINARY_DIR}/cases_check)
+set_tests_properties(shipped_cases_parse_and_match_generators PROPERTIES PASS_REGULAR_EXPRESSION "all case checks passed" TIMEOUT 120)
 # gransol bench's JSON over rounds (--repeat) on a tiny bed: keys, medians, per-round speedups.
 add_test(NAME bench_json_rounds_on_tiny_bed
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_json.py $<TARGET_FILE:gransol>

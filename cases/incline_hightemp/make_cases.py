@@ -69,6 +69,15 @@ def fidelity(name):
         # the quick strip nearly arrests.
         return dict(E_scale=1e-4, dt=1.5e-6, duration=3.0, L2=0.080, strip=True, strip_w=2 * STRIP_W,
                     period=CALIBRATED_PERIOD_S, note=f"periodic strip {2 * STRIP_W * 1e3:.3f} mm wide (twice the quick strip), E/1e4, first 80 mm of the plane, 3 s")
+    if name == "check_stiff":
+        # The quick form's other check against a less-reduced run (issue 5): the strip ten times
+        # stiffer (E / 1e3), everything else as quick, to 3.5 s so that the 2.5-3.5 s window
+        # (800 C steady from about 2.5 s) compares with the strip's seeds and check_wide. Session 6
+        # ran this to 1.0 s only, with the shear-plane CDT form. dt 5e-7 s keeps the step near the
+        # quick form's fraction of the Rayleigh time (t_R scales as E^-1/2: 17.8% against 16.9%),
+        # so the run costs 3x a strip run of the same length.
+        return dict(E_scale=1e-3, dt=5.0e-7, duration=3.5, L2=0.080, strip=True, strip_w=STRIP_W,
+                    period=CALIBRATED_PERIOD_S, note=f"periodic strip {STRIP_W * 1e3:.3f} mm wide across the inlet, E/1e3 (ten times the quick form), first 80 mm of the plane, 3.5 s")
     if name == "check_halfwidth":
         # The strip against the thesis's own domain (session 22): the half width with side wall B,
         # symmetry plane A, the resin inlet channel to x = L1 and the lateral spreading beyond it
@@ -342,6 +351,7 @@ for fid in ("full", "quick", "warm"):
 for T in (23, 800):
     write("check_wide", T)
     write("check_halfwidth", T)
+    write("check_stiff", T)
 # check_spread at every temperature (session 23): its 23 and 800 C runs moved 800 C by 16 points
 # and 23 C by none, so the 200-600 C rows are to be measured on it too
 for T in T_C:

@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""The shipped cases are sound and are what their generators write.
+
+usage: check_cases.py GRANSOL CASES_DIR WORK_DIR
+
+1. Every run case under CASES_DIR (a TOML file with a [run] table; the diagnosis specs and effect
+   overlays under cases/diagnosis are not run cases) passes `gransol info`: it parses, every key
+   is known, and its cost estimate prints ("steps:" and "cost:"). A typo in a case that nobody
+   runs in the suite would otherwise only show on a user's machine.
+2. Each generator, cases/<study>/make_cases.py, run on a copy of the whole cases tree (the
+   heated-plane generator reads the Chapter 3 cases), writes exactly the files that are shipped,
+   byte for byte. "Regenerate rather than edit" (the cases' headers) holds only if the shipped
+   files are the generator's output: an edit by hand, or a generator change whose output was not
+   committed, fails here.
+
+Prints "all case checks passed" at the end; any failure is listed and the exit status is 1.
+"""
+import filecmp
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+
+def run_cases(cases_dir):
+    out = []
+    for root, _, files in os.walk(cases_dir):
+        for f in files:
+            if not f.endswith(".toml"):
+                continue
+            path = os.path.join(root, f)
+            with open(path) as fh:
+                if re.search(r"^\[run\]\s*$", fh.read(), re.M):
+                    out.append(path)
+    return sorted(out)
+
+
+def main():
+    gransol, cases_dir, work = sys.argv[1:4]
+    failures = []
+
+    cases = run_cases(cases_dir)
+    if len(cases) < 60:  # 73 run cases when this check was written (session 28)
+        failures.append(f"only {len(cases)} run cases found under {cases_dir}")
+    for path in cases:
+        r = subprocess.run([gransol, "info", path], capture_output=True, text=True)
+        if r.returncode != 0 or "steps:" not in r.stdout or "cost:" not in r.stdout:
+            failures.append(f"gransol info {path}: exit {r.returncode}: {(r.stderr or r.stdout).strip()[:300]}")
+    print(f"gransol info: {len(cases)} run cases checked")
+
+    shutil.rmtree(work, ignore_errors=True)
+    copy = os.path.join(work, "cases")
+    shutil.copytree(cases_dir, copy)
+    generators = sorted(d for d in os.listdir(cases_dir) if os.path.isfile(os.path.join(cases_dir, d, "make_cases.py")))
+    if len(generators) < 4:  # sensitivity, hopper, incline_hightemp, heated_plane
+        failures.append(f"only {len(generators)} generators found: {generators}")
+    # The heated-plane generator reads the Chapter 3 cases: run it after incline_hightemp.
+    order = sorted(generators, key=lambda d: d == "heated_plane")
+    for study in order:
+        d = os.path.join(copy, study)
+        before = {f for f in os.listdir(d) if f.endswith(".toml")}
+        for f in before:  # the generator must write them afresh, not leave the shipped ones
+            os.remove(os.path.join(d, f))
+        r = subprocess.run([sys.executable, "make_cases.py"], cwd=d, capture_output=True, text=True)
+        if r.returncode != 0:
+            failures.append(f"{study}/make_cases.py: exit {r.returncode}: {r.stderr.strip()[:300]}")
+            continue
+        after = {f for f in os.listdir(d) if f.endswith(".toml")}
+        for f in sorted(before - after):
+            failures.append(f"{study}/{f} is shipped but its generator does not write it")
+        for f in sorted(after - before):
+            failures.append(f"{study}/make_cases.py writes {f}, which is not shipped")
+        differ = [f for f in sorted(before & after)
+                  if not filecmp.cmp(os.path.join(d, f), os.path.join(cases_dir, study, f), shallow=False)]
+        for f in differ:
+            failures.append(f"{study}/{f} differs from what make_cases.py writes (regenerate it, or fix the generator)")
+        print(f"{study}/make_cases.py: {len(after)} files written, {len(differ)} differ")
+
+    for f in failures:
+        print("FAIL:", f)
+    if failures:
+        sys.exit(1)
+    print("all case checks passed")
+
+
+if __name__ == "__main__":
+    main()
