@@ -1,4 +1,5 @@
 #include "system.hpp"
+#include "fixed_chunk_sum.hpp"
 #include "contact_batch.hpp"
 #include <omp.h>
 #include <algorithm>
@@ -283,19 +284,45 @@ void DemSystem::rebuild() {
   removed.resize(nl_old, 0);
 
   // Old history, keyed by particle ids (indices change below).
+  // The pairs' records are gathered in fixed chunks on the team, each chunk sorted by key, and the
+  // sorted chunks merged pairwise, each level's merges on the team. The keys are unique (one pair
+  // of two ids), so any correct sort gives the same array whatever the thread count. Serial until
+  // session 28 (with the rest of the rebuild, 3% of the master's samples on the production strip on
+  // two threads, while the other waited). libstdc++'s __gnu_parallel::sort was tried: ThreadSanitizer
+  // reports a race inside it (scripts/tsan.sh), so it is not used.
   std::vector<KeyedHistory> old_pairs, old_walls;
-  for (size_t k = 0; k < pairs_.size(); ++k) {
-    if (pair_shear_[k] == Vec3{} && pair_roll_[k] == Vec3{}) continue;
-    const int64_t ia = p.id[pairs_[k].a], ib = p.id[owner(pairs_[k].b)];
-    const double s = ia < ib ? 1.0 : -1.0;
-    old_pairs.push_back({pair_key(ia, ib), pair_shear_[k] * s, pair_roll_[k] * s});
+  {
+    const size_t np = pairs_.size(), nc = (np + kFixedSumChunk - 1) / kFixedSumChunk;
+    std::vector<std::vector<KeyedHistory>> chunk(nc);
+#pragma omp parallel for schedule(static) if (np > kMinParallel)
+    for (size_t c = 0; c < nc; ++c)
+      for (size_t k = c * kFixedSumChunk; k < std::min(np, (c + 1) * kFixedSumChunk); ++k) {
+        if (pair_shear_[k] == Vec3{} && pair_roll_[k] == Vec3{}) continue;
+        const int64_t ia = p.id[pairs_[k].a], ib = p.id[owner(pairs_[k].b)];
+        const double s = ia < ib ? 1.0 : -1.0;
+        chunk[c].push_back({pair_key(ia, ib), pair_shear_[k] * s, pair_roll_[k] * s});
+      }
+#pragma omp parallel for schedule(static) if (np > kMinParallel)
+    for (size_t c = 0; c < nc; ++c) std::sort(chunk[c].begin(), chunk[c].end());
+    while (chunk.size() > 1) {
+      const size_t m = (chunk.size() + 1) / 2;
+      std::vector<std::vector<KeyedHistory>> next(m);
+#pragma omp parallel for schedule(static) if (np > kMinParallel && m > 1)
+      for (size_t j = 0; j < m; ++j) {
+        if (2 * j + 1 == chunk.size()) { next[j] = std::move(chunk[2 * j]); continue; }
+        const auto &u = chunk[2 * j], &w = chunk[2 * j + 1];
+        next[j].resize(u.size() + w.size());
+        std::merge(u.begin(), u.end(), w.begin(), w.end(), next[j].begin());
+      }
+      chunk.swap(next);
+    }
+    if (!chunk.empty()) old_pairs = std::move(chunk[0]);
   }
   for (size_t i = 0; i + 1 < wall_off_.size() && i < nl_old; ++i)
     for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c) {
       if (wall_shear_[c] == Vec3{} && wall_roll_[c] == Vec3{}) continue;
       old_walls.push_back({(uint64_t(p.id[i]) << 20) | wall_elem_[c], wall_shear_[c], wall_roll_[c]});
     }
-  std::sort(old_pairs.begin(), old_pairs.end());
   std::sort(old_walls.begin(), old_walls.end());
 
   // Wrap periodic coordinates; check the domain and the state.
@@ -363,14 +390,20 @@ void DemSystem::rebuild() {
       if (in_front(k)) find_pair(p.id[pairs_[k].a], p.id[owner(pairs_[k].b)], pair_shear_[k], pair_roll_[k]);
   }
   build_walls();
-  if (!old_walls.empty())
-    for (size_t i = 0; i < p.n_local; ++i)
+  // Per particle, its own wall entries and its own position: no two iterations write one item, so
+  // these run on the team (serial until session 28, while the other thread waited).
+  const size_t nl = p.n_local;
+  if (!old_walls.empty()) {
+#pragma omp parallel for schedule(static) if (nl > kMinParallel)
+    for (size_t i = 0; i < nl; ++i)
       for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
         if (const KeyedHistory* h = find_key(old_walls, (uint64_t(p.id[i]) << 20) | wall_elem_[c])) {
           wall_shear_[c] = h->shear;
           wall_roll_[c] = h->roll;
         }
-  for (size_t i = 0; i < p.n_local; ++i) p.pos_at_build[i] = p.pos[i];
+  }
+#pragma omp parallel for schedule(static) if (nl > kMinParallel)
+  for (size_t i = 0; i < nl; ++i) p.pos_at_build[i] = p.pos[i];
   need_rebuild_ = false;
   pending_removal_step_ = -1;
   timers.neighbor += since(t0);
@@ -380,6 +413,7 @@ void DemSystem::build_ghosts() {
   ghost_owner_.clear();
   ghost_shift_.clear();
   const size_t nl = p.n_local;
+  n_local_at_build_ = nl;
   p.resize(nl);
   const double w = cell_size_;
   for (int d = 0; d < 3; ++d) {
@@ -563,14 +597,20 @@ void DemSystem::build_pairs() {
   // Per local particle, the first and last block holding one of its pairs (kNoBlock: none). A
   // particle whose blocks all fall in one thread's share of the pair loop is "interior" to that
   // thread, which sums its contacts straight into its force as it evaluates them (compute_forces).
+  // Read from each particle's own CSR entries (entry e is pair e / 2), so the particles run on
+  // the team; scattered from the pair list, this was a serial loop (session 28).
   part_block_lo_.assign(nl, kNoBlock);
   part_block_hi_.assign(nl, 0);
-  for (size_t k = 0; k < np; ++k) {
-    const uint32_t bl = uint32_t(k / kBlockPairs);
-    for (const uint32_t i : {pairs_[k].a, owner(pairs_[k].b)}) {
-      part_block_lo_[i] = std::min(part_block_lo_[i], bl);
-      part_block_hi_[i] = std::max(part_block_hi_[i], bl);
+#pragma omp parallel for schedule(static) if (nl > kMinParallel)
+  for (size_t i = 0; i < nl; ++i) {
+    uint32_t lo = kNoBlock, hi = 0;
+    for (uint32_t q = part_off_[i]; q < part_off_[i + 1]; ++q) {
+      const uint32_t bl = uint32_t((part_pairs_[q] >> 1) / kBlockPairs);
+      lo = std::min(lo, bl);
+      hi = std::max(hi, bl);
     }
+    part_block_lo_[i] = lo;
+    part_block_hi_[i] = hi;
   }
   // Front pairs count as touching at the "last evaluation": the first evaluation clears those it
   // finds apart. The tail is apart at this build; rebuild() clears its history (restored by key),
@@ -691,10 +731,11 @@ void DemSystem::compute_forces() {
   constexpr bool kRollHistory = RM == RollingModel::EPSD2;  // only EPSD2 keeps a torque per contact
   // Per block of the list (build_pairs), the pairs that may touch now (active_end): the front and
   // the tail up to the gap 2 (max|dx| + max dR); the rest cannot touch and is not read.
+  // Each thread finds the active ends of its own blocks at the region's start (a binary search
+  // per block: run serially before the region, it took 0.4% of the master's samples on two threads
+  // while the other waited, session 28). The region runs on one thread for a short pair list.
   const size_t nblocks = block_active_end_.size();
-  size_t n_active = 0;
-  for (size_t bl = 0; bl < nblocks; ++bl) n_active += (block_active_end_[bl] = active_end(bl)) - bl * kBlockPairs;
-  const uint32_t* act_end = block_active_end_.data();
+  uint32_t* const act_end = block_active_end_.data();
   // Blocks in contiguous shares per thread, so that most particles have all their pairs in one
   // share (below). The shares are re-cut from the threads' measured times (balanced_split.hpp);
   // which thread evaluates a block never changes its results.
@@ -722,11 +763,14 @@ void DemSystem::compute_forces() {
   Vec3* __restrict Tq = p.torque.data();
   const Vec3 grav = settings.gravity;
   const double drag_mu = settings.drag_viscosity, drag_rho = settings.drag_gas_density;
-#pragma omp parallel if (n_active > kMinParallel)
+#pragma omp parallel if (pairs_.size() > kMinParallel)
   {
   const int pair_tid = omp_get_thread_num(), pair_team = omp_get_num_threads();
   const BalancedSplit::Range pair_share = pair_split_.range(pair_tid, pair_team);
-  for (size_t bl = pair_share.lo; bl < pair_share.hi; ++bl) bthr[bl] = pair_tid;
+  for (size_t bl = pair_share.lo; bl < pair_share.hi; ++bl) {
+    bthr[bl] = pair_tid;
+    act_end[bl] = active_end(bl);
+  }
 #pragma omp barrier
   {
     // In the particle loops' shares (the first half-kick's and the per-particle loop's), so that a
@@ -1089,10 +1133,20 @@ void DemSystem::stability_check() {
     energy_last_ = E;
     energy_sources_ = 0;
   }
-  for (size_t i = 0; i < p.n_local; ++i)
-    if (!std::isfinite(p.pos[i].x + p.pos[i].y + p.pos[i].z + p.vel[i].x + p.vel[i].y + p.vel[i].z +
-                       p.omega[i].x + p.omega[i].y + p.omega[i].z))
-      throw InstabilityError("non-finite state (NaN/Inf) at step " + std::to_string(step_count) +
+  // The state is finite: a parallel scan first, then, only if it found something, the serial
+  // search for the first such particle (the one named).
+  const auto finite = [&](size_t i) {
+    return std::isfinite(p.pos[i].x + p.pos[i].y + p.pos[i].z + p.vel[i].x + p.vel[i].y + p.vel[i].z + p.omega[i].x +
+                         p.omega[i].y + p.omega[i].z);
+  };
+  const size_t n = p.n_local;
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad) if (n > kMinParallel)
+  for (size_t i = 0; i < n; ++i) bad |= !finite(i);
+  if (bad)
+    for (size_t i = 0; i < n; ++i)
+      if (!finite(i))
+        throw InstabilityError("non-finite state (NaN/Inf) at step " + std::to_string(step_count) +
                                  "; likely cause: time step too large against the Rayleigh time",
                              step_count, {p.id[i]});
 }
@@ -1100,41 +1154,48 @@ void DemSystem::stability_check() {
 // ---------------------------------------------------------------- observables
 // The energies count the particles in the flow: one past an outlet left the ledger when it
 // crossed (apply_outlets books its energy out) even while it awaits deletion.
+// Each is a fixed-chunk sum (fixed_chunk_sum.hpp): parallel, and the same bits on any thread count.
 double DemSystem::kinetic_energy() const {
-  double e = 0;
-  for (size_t i = 0; i < p.n_local; ++i)
-    if (!crossed(i)) e += 0.5 * p.mass[i] * norm2(p.vel[i]);
-  return e;
+  const size_t n = p.n_local;
+  return fixed_chunk_sum(n, sum_scratch_, n > kMinParallel, [&](size_t i) {
+    return crossed(i) ? 0.0 : 0.5 * p.mass[i] * norm2(p.vel[i]);
+  });
 }
 double DemSystem::rotational_energy() const {
-  double e = 0;
-  for (size_t i = 0; i < p.n_local; ++i)
-    if (!crossed(i)) e += 0.5 / p.inv_inertia[i] * norm2(p.omega[i]);
-  return e;
+  const size_t n = p.n_local;
+  return fixed_chunk_sum(n, sum_scratch_, n > kMinParallel, [&](size_t i) {
+    return crossed(i) ? 0.0 : 0.5 / p.inv_inertia[i] * norm2(p.omega[i]);
+  });
 }
 double DemSystem::potential_energy_gravity() const {
-  double e = 0;
-  for (size_t i = 0; i < p.n_local; ++i)
-    if (!crossed(i)) e -= p.mass[i] * dot(settings.gravity, p.pos[i]);
-  return e;
+  const size_t n = p.n_local;
+  const Vec3 g = settings.gravity;
+  return fixed_chunk_sum(n, sum_scratch_, n > kMinParallel, [&](size_t i) {
+    return crossed(i) ? 0.0 : -p.mass[i] * dot(g, p.pos[i]);
+  });
 }
 double DemSystem::elastic_energy() {
   if (need_rebuild_) throw std::logic_error("elastic_energy: contact lists are stale (particles added or removed)");
   const double coh = settings.cohesion_bond_number * std::sqrt(norm2(settings.gravity));
-  double e = 0;
-  for (size_t k = 0; k < pairs_.size(); ++k) {
-    if (pair_delta_[k] <= 0) continue;
+  // Hertz: U = 8/15 E* sqrt(R*) delta^5/2 (hertz_energy); the constant cohesion force's potential
+  // is -F_c delta (contact_law.hpp).
+  const double e_pairs = fixed_chunk_sum(pairs_.size(), sum_scratch_, pairs_.size() > kMinParallel, [&](size_t k) {
+    if (pair_delta_[k] <= 0) return 0.0;
     const uint32_t a = pairs_[k].a, b = pairs_[k].b;
-    if (crossed(a) || crossed(owner(b))) continue;
-    e += hertz_energy(1.0 / (p.compl_n[a] + p.compl_n[b]), effective_radius(p.radius[a], p.radius[b]), pair_delta_[k]);
-    e -= coh * 2.0 * p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]) * pair_delta_[k];  // cohesion potential
-  }
-  for (size_t i = 0; i < p.n_local; ++i)
+    if (crossed(a) || crossed(owner(b))) return 0.0;
+    return hertz_energy(1.0 / (p.compl_n[a] + p.compl_n[b]), effective_radius(p.radius[a], p.radius[b]), pair_delta_[k]) -
+           coh * 2.0 * p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]) * pair_delta_[k];  // cohesion potential
+  });
+  const size_t n = p.n_local;
+  const double e_walls = fixed_chunk_sum(n, sum_scratch_, n > kMinParallel, [&](size_t i) {
+    double e = 0;
     for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c)
       if (wall_delta_[c] > 0 && !crossed(i))
         e += hertz_energy(1.0 / (p.compl_n[i] + wall_compl_n[wall_elem_[c]]), p.radius[i], wall_delta_[c]) -
              coh * p.mass[i] * wall_delta_[c];
-  return e;
+    return e;
+  });
+  return e_pairs + e_walls;
 }
 size_t DemSystem::contact_count() const {
   size_t c = 0;
@@ -1144,10 +1205,14 @@ size_t DemSystem::contact_count() const {
 }
 double DemSystem::max_overlap_ratio() const {
   if (need_rebuild_) return last_max_overlap_;  // lists stale after an insertion or removal
-  double r = 0;
-  for (size_t k = 0; k < pairs_.size(); ++k)
+  double r = 0;  // a max is exact in any order: the same for every thread count
+  const size_t np = pairs_.size();
+#pragma omp parallel for schedule(static) reduction(max : r) if (np > kMinParallel)
+  for (size_t k = 0; k < np; ++k)
     if (pair_delta_[k] > 0) r = std::max(r, pair_delta_[k] / std::min(p.radius[pairs_[k].a], p.radius[pairs_[k].b]));
-  for (size_t i = 0; i < p.n_local && i + 1 < wall_off_.size(); ++i)
+  const size_t nw = std::min(p.n_local, wall_off_.empty() ? size_t(0) : wall_off_.size() - 1);
+#pragma omp parallel for schedule(static) reduction(max : r) if (nw > kMinParallel)
+  for (size_t i = 0; i < nw; ++i)
     for (uint32_t c = wall_off_[i]; c < wall_off_[i + 1]; ++c) r = std::max(r, wall_delta_[c] / p.radius[i]);
   last_max_overlap_ = r;
   return r;

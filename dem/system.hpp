@@ -141,7 +141,15 @@ public:
   const std::vector<double>& wall_overlap() const { return wall_delta_; }
   const std::vector<double>& wall_normal_force() const { return wall_fn_; }
   const std::vector<uint32_t>& particle_pair_offsets() const { return part_off_; }
-  uint32_t owner(uint32_t j) const { return j < p.n_local ? j : ghost_owner_[j - p.n_local]; }
+  // The local particle that pair-list index j stands for: j itself, or a ghost's owner. Ghost
+  // indices count from the number of locals at the last build: an insertion (add_particle) appends
+  // locals and drops the ghosts before the next rebuild, and until then the lists still name the
+  // ghosts by their old indices. Counted from the grown p.n_local, the rebuild's history gather
+  // took the new particles, or other ghosts' owners, for the owners of every pair across a
+  // periodic boundary: those contacts lost their tangential history at each insertion, and a
+  // few had another pair's history restored to them (session 28; test "an insertion keeps the
+  // history of contacts across a periodic boundary").
+  uint32_t owner(uint32_t j) const { return j < n_local_at_build_ ? j : ghost_owner_[j - n_local_at_build_]; }
 
   // Contact history, exposed for checkpoints: key = (id_a, id_b) or (id, wall element).
   struct HistoryRecord { int64_t a, b; Vec3 shear, roll; };
@@ -209,6 +217,8 @@ private:
   bool forces_valid_ = false;
   bool do_kick_ = true;
   mutable double last_max_overlap_ = 0;
+  size_t n_local_at_build_ = 0;  // p.n_local when the ghosts and lists were built (owner())
+  mutable std::vector<double> sum_scratch_;  // the chunk sums of the energies (fixed_chunk_sum.hpp)
   long pending_removal_step_ = -1;  // step of the first outlet crossing not yet deleted (-1: none)
   bool need_rebuild_ = true;
   int rebuilds_since_sort_ = 0;

@@ -1,6 +1,7 @@
 // Conservation and bookkeeping: energy without dissipation, the neighbour list against brute
 // force across rebuilds, bit-identical results for 1 and 2 threads.
 #include "dem_fixture.hpp"
+#include "dem/fixed_chunk_sum.hpp"
 #include <catch2/catch.hpp>
 #include <omp.h>
 #include <map>
@@ -202,6 +203,65 @@ TEST_CASE("a pinned lopsided split of the threads' work changes no result", "[de
   }
 }
 
+TEST_CASE("fixed_chunk_sum gives the same bits on any thread count, and the serial chunked sum", "[determinism]") {
+  // Terms whose sum depends on the order of addition (random signs, magnitudes from 1e-8 to 1e8),
+  // so a reduction(+) would round differently with each split of the threads.
+  const size_t n = 3 * kFixedSumChunk + 17;
+  std::vector<double> v(n);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (size_t i = 0; i < n; ++i) v[i] = u(rng) * std::pow(10.0, 8.0 * u(rng));
+  // The reference, written out: each chunk in index order, then the chunks in order.
+  double ref = 0;
+  for (size_t c0 = 0; c0 < n; c0 += kFixedSumChunk) {
+    double s = 0;
+    for (size_t i = c0; i < std::min(n, c0 + kFixedSumChunk); ++i) s += v[i];
+    ref += s;
+  }
+  double plain = 0;
+  for (double x : v) plain += x;
+  INFO("the plain sum differs from the chunked one by " << plain - ref << ": the test's terms are order-sensitive");
+  CHECK(plain != ref);
+  std::vector<double> scratch;
+  for (int threads : {1, 2, 3, 4}) {
+    omp_set_num_threads(threads);
+    CHECK(fixed_chunk_sum(n, scratch, true, [&](size_t i) { return v[i]; }) == ref);
+    CHECK(fixed_chunk_sum(n, scratch, false, [&](size_t i) { return v[i]; }) == ref);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  CHECK(fixed_chunk_sum(0, scratch, true, [&](size_t i) { return v[i]; }) == 0.0);
+}
+
+TEST_CASE("the energies and the largest overlap are the same bits on 1, 2 and 3 threads", "[determinism]") {
+  // The stability check's sums run on the team (session 28); they must not depend on its size.
+  DemSystem sys = determinism_box(1);
+  // Above the serial threshold (2048 items), so the sums run on the team.
+  REQUIRE(sys.pair_list_size() > 2048);
+  REQUIRE(sys.p.n_local > 2048);
+  struct E { double k, r, g, u, ov; };
+  std::vector<E> e;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    e.push_back({sys.kinetic_energy(), sys.rotational_energy(), sys.potential_energy_gravity(), sys.elastic_energy(),
+                 sys.max_overlap_ratio()});
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  for (size_t t = 1; t < e.size(); ++t) {
+    CHECK(e[t].k == e[0].k);
+    CHECK(e[t].r == e[0].r);
+    CHECK(e[t].g == e[0].g);
+    CHECK(e[t].u == e[0].u);
+    CHECK(e[t].ov == e[0].ov);
+  }
+  // And they are the sums they claim to be: the kinetic energy against a plain serial sum.
+  double k = 0;
+  for (size_t i = 0; i < sys.p.n_local; ++i) k += 0.5 * sys.p.mass[i] * norm2(sys.p.vel[i]);
+  CHECK(e[0].k == Approx(k).epsilon(1e-12));
+  CHECK(e[0].k > 0);
+  CHECK(e[0].u > 0);
+  CHECK(e[0].ov > 0);
+}
+
 TEST_CASE("the threads' shares follow their measured speeds", "[determinism][balance]") {
   // Synthetic timings: each thread's time is the sum of its items' costs divided by its speed.
   using gransol::dem::BalancedSplit;
@@ -283,6 +343,65 @@ TEST_CASE("the threads' shares follow their measured speeds", "[determinism][bal
     for (int s = 0; s < 3 * BalancedSplit::kWindowSteps; ++s) sp.rebalance();
     CHECK(sp.share(0) == 0.5);
   }
+}
+
+TEST_CASE("an insertion keeps the history of contacts across a periodic boundary", "[neighbors]") {
+  // After add_particle the lists still name the ghosts by their indices counted from the old
+  // number of locals, until the next rebuild gathers the history by particle ids. Counted from the
+  // grown number (before session 28), every pair across a periodic boundary was keyed to the new
+  // particle or to another ghost's owner: its tangential spring was lost at each insertion.
+  // A simple cubic lattice of touching spheres (overlap 0.1% of a diameter), periodic in x, y and
+  // z, its layers sliding past each other in x: every contact builds a tangential spring, and the
+  // lattice's faces touch across each boundary.
+  Mat m;
+  m.E = 2.52e8;
+  DemSystem sys = make_system(m, RollingModel::CDT, 2e-6);
+  const int k = 10;
+  const double R = 2e-4, a = 2 * R * (1 - 1e-3), L = k * a;
+  sys.settings.periodic = {true, true, true};
+  sys.settings.box_lo = {0, 0, 0};
+  sys.settings.box_hi = {L, L, L};
+  sys.settings.skin = 0.5e-4;
+  for (int ix = 0; ix < k; ++ix)
+    for (int iy = 0; iy < k; ++iy)
+      for (int iz = 0; iz < k; ++iz)
+        add_sphere(sys, m, R, {(ix + 0.5) * a, (iy + 0.5) * a, (iz + 0.5) * a}, {iz % 2 ? 1e-3 : -1e-3, 0, 0});
+  sys.run(20);
+  const auto normalised = [](const DemSystem& s) {
+    std::map<std::pair<int64_t, int64_t>, std::pair<Vec3, Vec3>> h;
+    for (const auto& r : s.pair_history()) {
+      if (r.a < r.b) h[{r.a, r.b}] = {r.shear, r.roll};
+      else h[{r.b, r.a}] = {r.shear * -1.0, r.roll * -1.0};  // the stored orientation is the list's
+    }
+    return h;
+  };
+  const auto before = normalised(sys);
+  // Pairs across a periodic boundary: centres more than half a period apart along an axis.
+  std::map<int64_t, size_t> index;
+  for (size_t i = 0; i < sys.p.n_local; ++i) index[sys.p.id[i]] = i;
+  size_t across = 0;
+  for (const auto& [ids, h] : before) {
+    const Vec3 d = sys.p.pos[index[ids.first]] - sys.p.pos[index[ids.second]];
+    across += std::abs(d.x) > 0.5 * L || std::abs(d.y) > 0.5 * L || std::abs(d.z) > 0.5 * L;
+  }
+  INFO(before.size() << " contacts with history, " << across << " across a periodic boundary");
+  REQUIRE(across > 20);
+  // One sphere added, then the rebuild that the next step would make.
+  const int64_t added = sys.add_particle(0, 0.5 * R, sys.p.mass[0] / 8, {a, a, a}, {0, 0, 0}, 293.15,
+                                         sys.p.compl_n[0], sys.p.compl_t[0]);  // at a cube centre, clear of the lattice
+  sys.rebuild();
+  auto after = normalised(sys);
+  for (auto it = after.begin(); it != after.end();)
+    it = (it->first.first == added || it->first.second == added) ? after.erase(it) : std::next(it);
+  size_t lost = 0, changed = 0;
+  for (const auto& [ids, h] : before) {
+    const auto it = after.find(ids);
+    if (it == after.end()) ++lost;
+    else changed += !(it->second.first == h.first) || !(it->second.second == h.second);
+  }
+  CHECK(lost == 0);
+  CHECK(changed == 0);
+  CHECK(after.size() == before.size());  // and no history appeared on a pair that had none
 }
 
 TEST_CASE("contact history survives list rebuilds", "[neighbors]") {
