@@ -23,7 +23,7 @@ size_t Particles::push_back(int64_t i, int mat, double r, double m, const Vec3& 
 
 // A gather: each output item is written once, so a long one runs on the OpenMP team (the serial
 // form was 0.3% of the master's samples on the production strip while the other thread waited,
-// session 28). 2048: the framework's threshold below which a fork costs more than it saves.
+// session 28).
 template <class T>
 static void apply(std::vector<T>& v, const std::vector<uint32_t>& perm, std::vector<T>& tmp) {
   const size_t n = perm.size();
@@ -31,7 +31,7 @@ static void apply(std::vector<T>& v, const std::vector<uint32_t>& perm, std::vec
   T* __restrict out = tmp.data();
   const T* __restrict in = v.data();
   const uint32_t* __restrict pm = perm.data();
-#pragma omp parallel for schedule(static) if (n > 2048)
+#pragma omp parallel for schedule(static) if (n > kMinParallel)
   for (size_t i = 0; i < n; ++i) out[i] = in[pm[i]];
   v.swap(tmp);
 }

@@ -10,6 +10,10 @@
 
 namespace gransol::dem {
 
+// Loops over fewer items than this run on one thread: below it an OpenMP fork costs more than it
+// saves. One threshold for the whole DEM core (system.cpp, particles.cpp).
+inline constexpr size_t kMinParallel = 2048;
+
 struct Particles {
   // Identity and material
   std::vector<int64_t> id;       // unique, never reused in a run

@@ -12,9 +12,8 @@
 namespace gransol::dem {
 
 using clk = std::chrono::steady_clock;
-// Loops shorter than this run on one thread: the fork costs more than the work. Results do not
-// depend on it (every element is computed the same way on any thread).
-static constexpr size_t kMinParallel = 2048;
+// kMinParallel (particles.hpp): loops shorter than it run on one thread. Results do not depend on
+// it (every element is computed the same way on any thread).
 static double since(clk::time_point t0) { return std::chrono::duration<double>(clk::now() - t0).count(); }
 
 DemSystem::DemSystem(const DemSettings& s, int n_materials) : settings(s), n_mat_(n_materials) {
