@@ -132,6 +132,36 @@ TEST_CASE("enthalpy books close when hot particles leave through an outlet (wall
   CHECK(b.tc->closure_error(*b.sys) < 1e-6);
 }
 
+TEST_CASE("a particle past the outlet, awaiting deletion, exchanges no heat: the books close to rounding", "[coupling][conservation]") {
+  // With contact.outlet_delete_within_steps > 1 a particle that crossed the outlet stays in the
+  // arrays for up to that many steps (docs/performance.md, session 8). Its enthalpy left the books
+  // at the crossing, at its temperature then (book_inflow_outflow), so it must take no part in a
+  // thermal update until it is deleted. Before session 29 it kept exchanging heat with the bed,
+  // the wall and the surroundings: the heated strip (75 steps) closed to 1.9e-6 instead of 5e-12.
+  const std::string th = "[thermal]\ncoupling_interval_steps = 5\n[[outlet]]\norigin_m = [0.003, 0.0, 0.0]\nnormal = [1.0, 0.0, 0.0]\n";
+  Bed b(bed_case(1073.15, th), {"contact.outlet_delete_within_steps=400"});
+  size_t pending_seen = 0;
+  for (int k = 0; k < 400; ++k) {
+    b.sys->run(5);
+    const auto& rm = b.sys->removed;
+    if (rm.size() < b.sys->p.n_local) continue;
+    const thermal::Network net = b.tc->build_network(*b.sys);
+    auto gone = [&](uint32_t i) { return i < rm.size() && rm[i] != 0; };
+    size_t pending = 0;
+    for (size_t i = 0; i < b.sys->p.n_local; ++i) pending += gone(uint32_t(i));
+    pending_seen = std::max(pending_seen, pending);
+    size_t touching = 0;
+    for (const auto& e : net.edges) touching += gone(e.i) || gone(e.j);
+    for (const auto& l : net.lin) touching += gone(l.i);
+    for (const auto& r : net.rad) touching += gone(r.i);
+    for (const auto& f : net.flow) touching += gone(f.i);
+    CHECK(touching == 0);
+  }
+  REQUIRE(pending_seen > 0);  // the window held crossed particles while updates ran
+  REQUIRE(b.sys->outlet_events.size() > 10);
+  CHECK(b.tc->closure_error(*b.sys) < 1e-9);
+}
+
 TEST_CASE("the energy check keeps watching through two-way coupling updates", "[coupling][reliability]") {
   // A two-way coupled hot bed: stiffness and radii change at every update (every 5 steps, more
   // often than the check every 10). Energy injected behind the books' back (every velocity
