@@ -112,12 +112,10 @@ Network ThermalCoupling::build_network(const DemSystem& sys) const {
   // has left the books at its crossing, at its temperature then (book_inflow_outflow): it takes no
   // part in the network, or the heat it exchanged would vanish with it (before session 29: closure
   // 1.9e-6 on the heated strip's 75-step window, 5% on a 400-step one; test "a particle past the
-  // outlet, awaiting deletion, exchanges no heat").
-  const bool has_removed = sys.removed.size() >= net.n;
-  const auto gone = [&](uint32_t i) { return has_removed && sys.removed[i] != 0; };
+  // outlet, awaiting deletion, exchanges no heat"). DemSystem::crossed says which they are.
   for (size_t k = 0; k < pairs.size(); ++k) {
     const uint32_t a = pairs[k].a, bb = pairs[k].b, b = sys.owner(bb);
-    if (gone(a) || gone(b)) continue;
+    if (sys.crossed(a) || sys.crossed(b)) continue;
     const Vec3 d = p.pos[bb] - p.pos[a];
     const double D = norm(d);
     const double Ra = p.radius[a], Rb = p.radius[bb];
@@ -151,7 +149,7 @@ Network ThermalCoupling::build_network(const DemSystem& sys) const {
   const auto& wdelta = sys.wall_overlap();
   const auto& wfn = sys.wall_normal_force();
   for (uint32_t i = 0; i < net.n && i + 1 < woff.size(); ++i) {
-    if (gone(i)) continue;
+    if (sys.crossed(i)) continue;
     for (uint32_t c = woff[i]; c < woff[i + 1]; ++c) {
       const uint32_t w = welem[c];
       const WallElement& we = sys.walls[w];
@@ -191,7 +189,7 @@ Network ThermalCoupling::build_network(const DemSystem& sys) const {
   }
   // Free-surface particles: convection, radiation to the surroundings, incident flux.
   for (uint32_t i = 0; i < net.n; ++i) {
-    if (covered[i] || gone(i)) continue;
+    if (covered[i] || sys.crossed(i)) continue;
     const double R = p.radius[i], d = 2 * R, T = p.temperature[i];
     const int m = p.material[i];
     if (opt.convection) {

@@ -143,10 +143,8 @@ TEST_CASE("a particle past the outlet, awaiting deletion, exchanges no heat: the
   size_t pending_seen = 0;
   for (int k = 0; k < 400; ++k) {
     b.sys->run(5);
-    const auto& rm = b.sys->removed;
-    if (rm.size() < b.sys->p.n_local) continue;
     const thermal::Network net = b.tc->build_network(*b.sys);
-    auto gone = [&](uint32_t i) { return i < rm.size() && rm[i] != 0; };
+    auto gone = [&](uint32_t i) { return b.sys->crossed(i); };
     size_t pending = 0;
     for (size_t i = 0; i < b.sys->p.n_local; ++i) pending += gone(uint32_t(i));
     pending_seen = std::max(pending_seen, pending);
