@@ -91,9 +91,8 @@ ThermalCoupling::ThermalCoupling(const app::Case& c, ThermalOptions o, DemSystem
 
 double ThermalCoupling::stored_enthalpy(const DemSystem& sys) const {
   double H = 0;
-  const bool has_removed = sys.removed.size() >= sys.p.n_local;
   for (size_t i = 0; i < sys.p.n_local; ++i)
-    if (!(has_removed && sys.removed[i])) H += sys.p.mass[i] * cap_[sys.p.material[i]].enthalpy(sys.p.temperature[i]);
+    if (!sys.crossed(i)) H += sys.p.mass[i] * cap_[sys.p.material[i]].enthalpy(sys.p.temperature[i]);
   return H;
 }
 
@@ -226,9 +225,8 @@ void ThermalCoupling::book_inflow_outflow(const DemSystem& sys) {
     max_id_seen_ = std::max(max_id_seen_, e.id);
   }
   // Present particles not yet seen (one marked for removal is booked through its outlet event).
-  const bool has_removed = sys.removed.size() >= p.n_local;
   for (size_t i = 0; i < p.n_local; ++i)
-    if (p.id[i] > seen && !(has_removed && sys.removed[i])) {
+    if (p.id[i] > seen && !sys.crossed(i)) {
       E_in_ += p.mass[i] * cap_[p.material[i]].enthalpy(p.temperature[i]);
     }
   for (size_t i = 0; i < p.n_local; ++i) max_id_seen_ = std::max(max_id_seen_, p.id[i]);

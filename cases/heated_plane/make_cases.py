@@ -14,14 +14,17 @@ of cases/incline_hightemp with the same [thermal] tables (see docs for its cost)
 Variants: coupling = two_way | one_way | off (the fixed-temperature run).
 """
 import os
+import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 DT_TEXT = "2e-6"  # s, the quick forms' time step (16% of the smallest particle's Rayleigh time), as written
 DT_S = float(DT_TEXT)
 # s: a particle past the outlet is deleted within this time of crossing, not at the next step (each
-# deletion forces a list rebuild); the window of cases/incline_hightemp/make_cases.py (docs/performance.md
-# sessions 8 and 26; measured on these cases in docs/cases/heated_plane.md, session 27). The records of
-# sessions 1-9 were made deleting at the next step: --set contact.outlet_delete_within_steps=1.
-OUTLET_DELETE_WITHIN_S = 150e-6
+# deletion forces a list rebuild): the window of cases/incline_hightemp/make_cases.py, imported from
+# it (docs/performance.md sessions 8 and 26; measured on these cases in docs/cases/heated_plane.md,
+# session 27). The records of sessions 1-9 were made deleting at the next step:
+# --set contact.outlet_delete_within_steps=1.
+sys.path.insert(0, os.path.join(HERE, "..", "incline_hightemp"))
+from make_cases import OUTLET_DELETE_WITHIN_S  # noqa: E402  (the incline generator writes nothing on import)
 
 CASES = {
     # name: (particle T K, floor bc lines, thermal extra lines)
@@ -144,7 +147,8 @@ def write_full(name, coupling):
         f.write("\n".join(out) + "\n")
 
 
-for n in CASES:
-    for c in ("two_way", "one_way", "off"):
-        write(n, c)
-        write_full(n, c)
+if __name__ == "__main__":
+    for n in CASES:
+        for c in ("two_way", "one_way", "off"):
+            write(n, c)
+            write_full(n, c)

@@ -345,14 +345,20 @@ def write(fid, T):
         fh.write("\n".join(lines) + "\n")
 
 
-for fid in ("full", "quick", "warm"):
+def main():
+    for fid in ("full", "quick", "warm"):
+        for T in T_C:
+            write(fid, T)
+    for T in (23, 800):
+        write("check_wide", T)
+        write("check_halfwidth", T)
+        write("check_stiff", T)
+    # check_spread at every temperature (session 23): its 23 and 800 C runs moved 800 C by 16 points
+    # and 23 C by none, so the 200-600 C rows are to be measured on it too
     for T in T_C:
-        write(fid, T)
-for T in (23, 800):
-    write("check_wide", T)
-    write("check_halfwidth", T)
-    write("check_stiff", T)
-# check_spread at every temperature (session 23): its 23 and 800 C runs moved 800 C by 16 points
-# and 23 C by none, so the 200-600 C rows are to be measured on it too
-for T in T_C:
-    write("check_spread", T)
+        write("check_spread", T)
+
+
+# (a module too: cases/heated_plane/make_cases.py imports its constants without writing files)
+if __name__ == "__main__":
+    main()
