@@ -12,7 +12,7 @@ Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out DIR
 import glob, json, os, sys
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import mass_out_curve, roi_series, mean_sd, stiffness_check_lines, steady_section, TABLE_3_9, TABLE_3_10, EXPERIMENT_G_S  # noqa: E402
+from run_series import mass_out_curve, roi_series, mean_sd, sensitivity_seeds, paired_change_pct, stiffness_check_lines, steady_section, TABLE_3_9, TABLE_3_10, EXPERIMENT_G_S  # noqa: E402
 
 import argparse
 ap = argparse.ArgumentParser()
@@ -54,17 +54,10 @@ lines = ["# gransol beside the thesis (quick reproductions)", "",
 sens = {}  # variant -> {"seeds": {seed: V}, "series": {seed: [(t, v)]}}
 if args.sensitivity:
     for name in TABLE_2_3:
-        for d in sorted(glob.glob(os.path.join(args.sensitivity, f"quick_{name}_s*"))):
-            summ = os.path.join(d, "summary.json")
-            if not (os.path.exists(summ) and json.load(open(summ)).get("status") == "completed"):
-                continue
-            seed = int(d.rsplit("_s", 1)[1])
-            ser = roi_series(d, args.roi[0], args.roi[1])
-            win = [v for t, v in ser if t >= args.t0 - 1e-9]
-            e = sens.setdefault(name, {"seeds": {}, "series": {}, "window_sd": {}})
-            e["seeds"][seed] = float(np.nanmean(win)) if win else None
-            e["window_sd"][seed] = float(np.nanstd(win)) if win else None
-            e["series"][seed] = ser
+        V, series = sensitivity_seeds(args.sensitivity, name, args.roi[0], args.roi[1], args.t0)
+        if V:
+            sens[name] = {"seeds": V, "series": series, "window_sd": {
+                k: float(np.nanstd([v for t, v in ser if t >= args.t0 - 1e-9])) for k, ser in series.items()}}
 if sens:
     ctrl = sens.get("control", {"seeds": {}})["seeds"]
     lines += [f"Runs: `{args.sensitivity}` (cases/sensitivity/quick_*.toml, seeds " +
@@ -80,11 +73,9 @@ if sens:
             continue
         e = sens[name]
         V = mean_sd(list(e["seeds"].values()))
-        rel = [100 * (e["seeds"][k] / ctrl[k] - 1) for k in e["seeds"] if k in ctrl and ctrl[k] and e["seeds"][k]]
-        ch = mean_sd(rel) if name != "control" else None
+        ch, se = paired_change_pct(e["seeds"], ctrl) if name != "control" else (None, None)
         e["V"], e["change_pct"] = V, ch
-        if ch and ch[1] is not None:
-            se = ch[1] / np.sqrt(ch[2])
+        if se is not None:
             e["change_se_pct"] = float(se)
             cells = f"{ch[0]:+.2f}% +- {ch[1]:.2f} ({ch[2]}) | {se:.2f} | {ch[0] / se:+.1f}"
         elif ch:

@@ -79,6 +79,34 @@ def mean_sd(v):
     return [float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else None, int(len(v))]
 
 
+def sensitivity_seeds(runs_dir, name, x0, x1, t0):
+    """Table 2.3's observable for every completed run RUNS/quick_<name>_s<seed>: {seed: V}, V the
+    mean over the snapshots at t >= t0 (s) of roi_series(x0, x1) (m, m), in m/s; and {seed: the
+    series}. A run without summary.json status "completed" is left out."""
+    V, series = {}, {}
+    for d in sorted(glob.glob(os.path.join(runs_dir, f"quick_{name}_s*"))):
+        summ = os.path.join(d, "summary.json")
+        if not (os.path.exists(summ) and json.load(open(summ)).get("status") == "completed"):
+            continue
+        seed = int(d.rsplit("_s", 1)[1])
+        ser = roi_series(d, x0, x1)
+        win = [v for t, v in ser if t >= t0 - 1e-9]
+        V[seed] = float(np.nanmean(win)) if win else None
+        series[seed] = ser
+    return V, series
+
+
+def paired_change_pct(variant, control):
+    """Table 2.3's change with common random numbers: the per-seed 100 (V(variant, s) / V(control, s)
+    - 1) over the seeds both have, as mean_sd's [mean, sd, n] (%), and its standard error sd/sqrt(n)
+    (None for one seed). (None, None) when no seed is shared."""
+    rel = [100 * (variant[k] / control[k] - 1) for k in variant if k in control and control[k] and variant[k]]
+    ch = mean_sd(rel)
+    if ch is None:
+        return None, None
+    return ch, (ch[1] / np.sqrt(ch[2]) if ch[1] is not None else None)
+
+
 def stiffness_check_lines(check):
     """Markdown lines for the Table 2.3 stiffness check (scripts/check_sensitivity_stiffness.py's
     JSON: per run V at E/k and at the quick E/1000, and the changes against the control)."""

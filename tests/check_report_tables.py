@@ -261,6 +261,16 @@ with tempfile.TemporaryDirectory() as figs:
           len(img) == 1 and img[0] > next(i for i, l in enumerate(secs) if l.startswith("**The check_spread runs at steady state"))
           and not secs[img[0]].startswith("![Figure 3.7 form"))
 
+# paired_change_pct (Table 2.3, common random numbers): per seed 100 (V / V_control - 1), only the
+# seeds both have. Seeds 1, 2: +2% and -1%, so mean +0.5, sd sqrt(4.5) = 2.1213, SE 1.5.
+ch, se = rs.paired_change_pct({1: 1.02, 2: 1.98, 7: 3.0}, {1: 1.0, 2: 2.0, 3: 5.0})
+check("paired change: mean and sd over the shared seeds", ch[2] == 2 and abs(ch[0] - 0.5) < 1e-9
+      and abs(ch[1] - math.sqrt(4.5)) < 1e-9)
+check("paired change: standard error sd / sqrt(n)", abs(se - 1.5) < 1e-9)
+ch1, se1 = rs.paired_change_pct({3: 4.0}, {3: 5.0})
+check("paired change: one seed, -20%, no error", abs(ch1[0] + 20) < 1e-9 and ch1[1] is None and se1 is None)
+check("paired change: no shared seed", rs.paired_change_pct({4: 1.0}, {3: 5.0}) == (None, None))
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
