@@ -12,7 +12,7 @@ Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out DIR
 import glob, json, os, sys
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import mass_out_curve, roi_series, mean_sd, sensitivity_seeds, paired_change_pct, stiffness_check_lines, steady_section, TABLE_3_9, TABLE_3_10, EXPERIMENT_G_S  # noqa: E402
+from run_series import TABLE_2_3, mass_out_curve, roi_series, mean_sd, sensitivity_seeds, paired_change_pct, stiffness_check_lines, steady_section, TABLE_3_9, TABLE_3_10, EXPERIMENT_G_S  # noqa: E402
 
 import argparse
 ap = argparse.ArgumentParser()
@@ -32,11 +32,6 @@ args = ap.parse_args()
 ROOT, OUT = args.root, args.out
 os.makedirs(OUT, exist_ok=True)
 
-TABLE_2_3 = {  # variant: (thesis V m/s, thesis change %)
-    "control": (0.801, 0.0), "E_plus20": (0.792, -1.13), "E_minus20": (0.797, -0.521), "nu_plus20": (0.808, 0.774),
-    "nu_minus20": (0.796, -0.678), "mu_s_plus20": (0.785, -5.39), "mu_s_minus20": (0.860, 7.35),
-    "e_plus20": (0.798, -0.418), "e_minus20": (0.809, 0.955), "d_plus20": (0.833, 4.00), "d_minus20": (0.789, -1.55),
-}
 # Table 2.3 lists E = 101 GPa for "+20%" (90 x 1.2 = 108) and d_p = 600/400 um for +-20%: see docs.
 
 

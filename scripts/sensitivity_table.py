@@ -15,12 +15,10 @@ Prints the table in Markdown. Units: V in m/s, changes in per cent.
 """
 import argparse, json, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import sensitivity_seeds, paired_change_pct, mean_sd  # noqa: E402
+from run_series import TABLE_2_3, sensitivity_seeds, paired_change_pct, mean_sd  # noqa: E402
 
-# Table 2.3: variant -> thesis change of V against the control, %
-THESIS_CHANGE_PCT = {"control": 0.0, "E_plus20": -1.13, "E_minus20": -0.521, "nu_plus20": 0.774, "nu_minus20": -0.678,
-                     "mu_s_plus20": -5.39, "mu_s_minus20": 7.35, "e_plus20": -0.418, "e_minus20": 0.955,
-                     "d_plus20": 4.00, "d_minus20": -1.55}
+# Table 2.3: variant -> thesis change of V against the control, % (run_series.TABLE_2_3)
+THESIS_CHANGE_PCT = {n: change for n, (_, change) in TABLE_2_3.items()}
 
 
 def table(per_seed):
