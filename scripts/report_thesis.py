@@ -32,7 +32,6 @@ args = ap.parse_args()
 ROOT, OUT = args.root, args.out
 os.makedirs(OUT, exist_ok=True)
 
-# Table 2.3 lists E = 101 GPa for "+20%" (90 x 1.2 = 108) and d_p = 600/400 um for +-20%: see docs.
 
 
 def pm(st, fmt="{:.2f}"):
