@@ -3,13 +3,13 @@ check_sensitivity_stiffness.py). SI units: positions m, velocities m/s, times s.
 import glob, json, os, re
 import numpy as np
 
-# The thesis's Chapter 3 numbers the report compares with (half width, as printed).
 TABLE_2_3 = {  # Table 2.3, variant: (thesis mean velocity V in m/s, its change against the control in %)
     "control": (0.801, 0.0), "E_plus20": (0.792, -1.13), "E_minus20": (0.797, -0.521), "nu_plus20": (0.808, 0.774),
     "nu_minus20": (0.796, -0.678), "mu_s_plus20": (0.785, -5.39), "mu_s_minus20": (0.860, 7.35),
     "e_plus20": (0.798, -0.418), "e_minus20": (0.809, 0.955), "d_plus20": (0.833, 4.00), "d_minus20": (0.789, -1.55),
 }
 # Table 2.3 lists E = 101 GPa for "+20%" (90 x 1.2 = 108) and d_p = 600/400 um for +-20%: see docs.
+# The thesis's Chapter 3 numbers the report compares with (half width, as printed).
 TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.88, -22.1), 800: (3.94, -30.4)}  # T C: (beta_1 g/s, beta_0 g)
 TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}  # T C: (t_s s, inlet-outlet difference %)
 EXPERIMENT_G_S = 12.7  # Table 3.9: the experiment's mass flow at 23 C, full width, g/s
