@@ -4,7 +4,8 @@ its observables sit from a less-reduced run"). The quick case softens E by 1000 
 the check runs the same seed with E softened by 100 or 10 only, at the same fraction of the
 Rayleigh time (dt 1.25 us x sqrt(1/10) = 0.395 us at E/100, 0.125 us at E/10), and compares the
 observable of report_thesis.py (mean speed in x 35-65 mm over the snapshots from 0.09 s) with the quick runs' per-seed values recorded in
-docs/report/sensitivity_quick.json.
+docs/report/sensitivity_quick_before_history_fix.json: the check's runs and those quick runs
+are both of the build before the contact-history fix of session 28, so the comparison is like for like.
 
 Runs: gransol run cases/sensitivity/quick_<variant>.toml --out DIR/check_E100_<variant>_s1
       --set materials.E_scale=0.01 --set run.dt_s=3.95e-7
@@ -18,7 +19,7 @@ from run_series import roi_series, stiffness_check_lines  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("runs", help="directory holding check_E<k>_<variant>_s<seed> runs (E divided by k)")
-ap.add_argument("--reference", default="docs/report/sensitivity_quick.json")
+ap.add_argument("--reference", default="docs/report/sensitivity_quick_before_history_fix.json")
 ap.add_argument("--out", default="docs/report/sensitivity_check_E100.json")
 ap.add_argument("--roi", type=float, nargs=2, default=[0.035, 0.065], help="region of interest in x, m")
 ap.add_argument("--from", dest="t0", type=float, default=0.09, help="start of the averaging window, s")

@@ -9,7 +9,7 @@ the snapshots from 0.09 s; docs/cases/sensitivity.md).
 Usage: scripts/sensitivity_table.py RUNS --json OUT.json [--before OLD.json] [--about TEXT]
   RUNS      runs named quick_<variant>_s<seed> (gransol run cases/sensitivity/quick_<variant>.toml
             --out RUNS/quick_<variant>_s<seed> --threads 1 --set run.seed=<seed>)
-  --before  a JSON of report_thesis.py (sensitivity_quick.json) or of this script: its per-seed V
+  --before  a JSON of report_thesis.py (sensitivity_quick*.json) or of this script: its per-seed V
             become before_fix_per_seed_V_m_s and its paired changes before_fix_change_pct
 Prints the table in Markdown. Units: V in m/s, changes in per cent.
 """

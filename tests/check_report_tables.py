@@ -271,6 +271,37 @@ ch1, se1 = rs.paired_change_pct({3: 4.0}, {3: 5.0})
 check("paired change: one seed, -20%, no error", abs(ch1[0] + 20) < 1e-9 and ch1[1] is None and se1 is None)
 check("paired change: no shared seed", rs.paired_change_pct({4: 1.0}, {3: 5.0}) == (None, None))
 
+# sensitivity_report.section_lines (the report's Table 2.3) on a hand-made record: control 1.0 and
+# 2.0 m/s on seeds 1, 2; mu_s +20% at 0.98, 1.94 (-2%, -3%: mean -2.5, sd 0.7071, SE 0.5, 5.0 SE);
+# d_p 600 um on seed 1 only (+1%); E +20% absent, so "not run".
+import sensitivity_report as sr  # noqa: E402
+srec = sr.record({"control": {"seeds": {1: 1.0, 2: 2.0}, "series": {}, "window_sd": {1: 0.001, 2: 0.002}},
+                  "mu_s_plus20": {"seeds": {1: 0.98, 2: 1.94}, "series": {}, "window_sd": {1: 0.003, 2: 0.004}},
+                  "d_plus20": {"seeds": {1: 1.01}, "series": {}, "window_sd": {1: 0.005}}}, about="Built by abc1234.")
+slines = sr.section_lines(srec, "/r/sens", 0.035, 0.065, 0.09)
+srow = {l.split("|")[1].strip(): [c.strip() for c in l.split("|")[1:-1]] for l in slines if l.startswith("| ") and not l.startswith("| variant")}
+check("Table 2.3 section: mu_s +20% paired change, SE and change/SE", srow["mu_s_plus20"][4] == "-2.50% +- 0.71 (2)"
+      and srow["mu_s_plus20"][5] == "0.50" and srow["mu_s_plus20"][6] == "-5.0")
+check("Table 2.3 section: V mean +- sd (n) and the thesis's numbers", srow["control"][3] == "1.500 +- 0.707 (2)"
+      and srow["mu_s_plus20"][1] == "0.785" and srow["mu_s_plus20"][2] == "-5.39%")
+check("Table 2.3 section: one seed, no error", srow["d_plus20"][4] == "+1.00% (1)" and srow["d_plus20"][5] == "")
+check("Table 2.3 section: a variant without runs says not run", srow["E_plus20"][3] == "not run")
+check("Table 2.3 section: seeds and the record's note in the first paragraph",
+      slines[0].startswith("Runs: `/r/sens` (cases/sensitivity/quick_*.toml, seeds 1, 2)") and slines[0].endswith(" Built by abc1234."))
+check("Table 2.3 section: no swing line without both variants of a property", not any(l.startswith("Largest |change|") for l in slines))
+check("Table 2.3 section: per-seed V with the window sd", any(l.startswith("Per seed V") and "mu_s_plus20: 0.9800 (0.0030), 1.9400 (0.0040)" in l for l in slines))
+with tempfile.TemporaryDirectory() as d:
+    json.dump(srec, open(os.path.join(d, "r.json"), "w"))
+    check("Table 2.3 section: the same lines from the record read back from JSON",
+          sr.section_lines(sr.load_record(os.path.join(d, "r.json")), "/r/sens", 0.035, 0.065, 0.09) == slines)
+# The 140 mm check: control 1.0 / 1.1, mu_s -20% 1.02 / 1.1; the 70 mm quick control 0.98 (+2.04%).
+l140 = sr.l140_lines({"control x 0.035-0.065 m": 1.0, "control x 0.105-0.135 m": 1.1, "mu_s_minus20 x 0.035-0.065 m": 1.02,
+                      "mu_s_minus20 x 0.105-0.135 m": 1.1, "quick control seed 1 m/s": 0.98, "_about": "before the fix"})
+check("L140 check: rows per region, change, the note and the length's effect",
+      "| x in [35, 65] mm | 1.0000 | 1.0200 | +2.00% |" in l140 and "| x in [105, 135] mm | 1.1000 | 1.1000 | +0.00% |" in l140
+      and any("t 0.16-0.24 s; before the fix):" in l for l in l140) and any("moves it by +2.04%" in l for l in l140))
+check("L140 check: nothing without all four values", sr.l140_lines({"control x 0.035-0.065 m": 1.0}) == [])
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
