@@ -472,3 +472,25 @@ def spread_steady_lines(spread_long):
         return []
     return ["", "**The check_spread runs at steady state** (the lane beyond L1; `scripts/long_run_table.py --until 2.5 --json docs/report/"
             + SPREAD_LONG_JSON + "`; a run whose dm/m_in is well below 0 still fills its lane, and its outflow is a lower bound):", ""] + steady
+
+
+def rewrite_heading_section(report, title, section, what, check=False):
+    """Replaces, in the Markdown file REPORT, the section from its line TITLE (exactly one such line)
+    to the next "## " heading or the end by the lines SECTION (its heading first). With CHECK, writes
+    nothing and returns whether the file already says that. WHAT names the section in the messages.
+    Returns (ok, message); a report without exactly one TITLE line raises SystemExit."""
+    text = open(report).read().rstrip("\n").split("\n")
+    starts = [i for i, l in enumerate(text) if l == title]
+    if len(starts) != 1:
+        raise SystemExit(f"{report}: expected one line '{title}', found {len(starts)}")
+    a = starts[0]
+    b = next((i for i in range(a + 1, len(text)) if text[i].startswith("## ")), len(text))
+    section = list(section)
+    while section and section[-1] == "":
+        section.pop()
+    new = text[:a] + section + ([""] + text[b:] if b < len(text) else [])
+    if check:
+        same = new == text
+        return same, f"report's {what} section {'matches' if same else 'differs from'} the JSON"
+    open(report, "w").write("\n".join(new) + "\n")
+    return True, f"rewrote lines {a + 1}-{b} of {report}"

@@ -12,6 +12,7 @@ Usage: scripts/update_hopper_section.py [--runs DIR --gransol BIN] [--json docs/
 import argparse, json, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hopper_transient  # noqa: E402
+from run_series import rewrite_heading_section  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ap = argparse.ArgumentParser()
@@ -28,19 +29,6 @@ if args.runs:
     _, doc = hopper_transient.hopper_report(args.runs, os.path.dirname(args.report), every=0.25, gransol=args.gransol, write_text=False)
     json.dump(doc, open(args.json, "w"), indent=1)
 doc = json.load(open(args.json))
-text = open(args.report).read().rstrip("\n").split("\n")
-starts = [i for i, l in enumerate(text) if l == hopper_transient.SECTION_TITLE]
-if len(starts) != 1:
-    sys.exit(f"update_hopper_section.py: {args.report}: expected one line '{hopper_transient.SECTION_TITLE}', found {len(starts)}")
-a = starts[0]
-b = next((i for i in range(a + 1, len(text)) if text[i].startswith("## ")), len(text))
-section = hopper_transient.report_section(doc)
-while section and section[-1] == "":
-    section.pop()
-new = text[:a] + section + ([""] + text[b:] if b < len(text) else [])
-if args.check:
-    same = new == text
-    print("report's hopper section matches the JSON" if same else "report's hopper section differs from the JSON")
-    sys.exit(0 if same else 1)
-open(args.report, "w").write("\n".join(new) + "\n")
-print(f"rewrote lines {a + 1}-{b} of {args.report}")
+ok, msg = rewrite_heading_section(args.report, hopper_transient.SECTION_TITLE, hopper_transient.report_section(doc), "hopper", args.check)
+print(msg)
+sys.exit(0 if ok else 1)

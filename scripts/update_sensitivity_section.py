@@ -14,6 +14,7 @@ Usage: scripts/update_sensitivity_section.py [--runs DIR [--about TEXT] [--roi X
 import argparse, json, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sensitivity_report as sr  # noqa: E402
+from run_series import rewrite_heading_section  # noqa: E402
 
 SECTION_TITLE = sr.SECTION_TITLE
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -50,18 +51,6 @@ for k in ("L140", "E100"):
     checks[k] = json.load(open(p)) if os.path.exists(p) else None
 section = [SECTION_TITLE, ""] + sr.section_lines(rec, meta["runs"], meta["roi_m"][0], meta["roi_m"][1], meta["from_s"],
                                                  checks["L140"], checks["E100"], meta.get("figure"))
-while section and section[-1] == "":
-    section.pop()
-text = open(args.report).read().rstrip("\n").split("\n")
-starts = [i for i, l in enumerate(text) if l == SECTION_TITLE]
-if len(starts) != 1:
-    sys.exit(f"update_sensitivity_section.py: {args.report}: expected one line '{SECTION_TITLE}', found {len(starts)}")
-a = starts[0]
-b = next((i for i in range(a + 1, len(text)) if text[i].startswith("## ")), len(text))
-new = text[:a] + section + ([""] + text[b:] if b < len(text) else [])
-if args.check:
-    same = new == text
-    print("report's Table 2.3 section matches the JSON" if same else "report's Table 2.3 section differs from the JSON")
-    sys.exit(0 if same else 1)
-open(args.report, "w").write("\n".join(new) + "\n")
-print(f"rewrote lines {a + 1}-{b} of {args.report}")
+ok, msg = rewrite_heading_section(args.report, SECTION_TITLE, section, "Table 2.3", args.check)
+print(msg)
+sys.exit(0 if ok else 1)
