@@ -115,10 +115,13 @@ def paired_change_pct(variant, control):
 
 def stiffness_check_lines(check):
     """Markdown lines for the Table 2.3 stiffness check (scripts/check_sensitivity_stiffness.py's
-    JSON: per run V at E/k and at the quick E/1000, and the changes against the control)."""
+    JSON: per run V at E/k and at the quick E/1000, and the changes against the control; an optional
+    "_about" string, a note on the runs' build, goes into the heading)."""
     f = lambda x, fmt: (fmt.format(x) if x is not None else "-")
+    about = check.get("_about")
+    check = {k: e for k, e in check.items() if isinstance(e, dict)}
     lines = ["**The quick form against stiffer runs** (E / 100 and E / 10 instead of E / 1000, dt at the same fraction of the "
-             "Rayleigh time, same seed; scripts/check_sensitivity_stiffness.py):", "",
+             "Rayleigh time, same seed; scripts/check_sensitivity_stiffness.py" + (f"; {about}" if about else "") + "):", "",
              "| E | variant, seed | V, m/s | V at E/1000 (quick), m/s | difference | change vs control | change vs control at E/1000 |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
     for e in sorted(check.values(), key=lambda e: (-e["E_divided_by"], e["variant"] != "control", e["variant"])):

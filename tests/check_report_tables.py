@@ -302,6 +302,12 @@ check("L140 check: rows per region, change, the note and the length's effect",
       and any("t 0.16-0.24 s; before the fix):" in l for l in l140) and any("moves it by +2.04%" in l for l in l140))
 check("L140 check: nothing without all four values", sr.l140_lines({"control x 0.035-0.065 m": 1.0}) == [])
 
+# stiffness_check_lines: the "_about" note goes into the heading and is not a row.
+stl = rs.stiffness_check_lines({"E/100 control_s1": {"E_divided_by": 100, "variant": "control", "seed": 1, "V_m_s": 1.0,
+                                                      "V_quick_E1000_m_s": 1.01, "diff_pct": -0.99}, "_about": "old build"})
+check("stiffness check: one row, the note in the heading", sum(l.startswith("| E/") for l in stl) == 1
+      and stl[0].endswith("scripts/check_sensitivity_stiffness.py; old build):") and "| E/100 | control, 1 | 1.0000 | 1.0100 | -0.99% | - | - |" in stl)
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
