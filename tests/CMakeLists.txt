@@ -62,6 +62,11 @@ set_tests_properties(report_steady_section_matches_run_table PROPERTIES PASS_REG
 add_test(NAME report_hopper_section_matches_json
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/update_hopper_section.py --check)
 set_tests_properties(report_hopper_section_matches_json PROPERTIES PASS_REGULAR_EXPRESSION "matches the JSON")
+# The report's Table 2.3 section is what docs/report/sensitivity_quick.json and the two check
+# records beside it give (scripts/update_sensitivity_section.py).
+add_test(NAME report_sensitivity_section_matches_json
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/update_sensitivity_section.py --check)
+set_tests_properties(report_sensitivity_section_matches_json PROPERTIES PASS_REGULAR_EXPRESSION "matches the JSON")
 # Reliability: SIGKILL at random moments, restart from the newest checkpoint, compare bit for bit.
 add_test(NAME kill_restart_cycles
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/kill_restart.py $<TARGET_FILE:gransol>
