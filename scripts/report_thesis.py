@@ -3,11 +3,12 @@
 report with the thesis's numbers beside this project's (docs/report/thesis_report.md).
 
 Table 2.3 (sensitivity study): the observable is the mean velocity magnitude of the particles
-whose centres lie in the region of interest (quick: x in [50, 90] mm) over the snapshots of the
-steady window (quick: t >= --from), and its change against the control run, per seed (common random
-numbers: variant and control share the seed) and over the seeds.
-Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out DIR/quick_<variant>_s<seed>
---set run.seed=<seed>, and collected with --sensitivity DIR.
+whose centres lie in the region of interest (--roi, m; quick: x in [35, 65] mm) over the snapshots
+of the steady window (t >= --from, s; quick: 0.09 s), and its change against the control run, per
+seed (common random numbers: variant and control share the seed) and over the seeds. The section
+is written by scripts/sensitivity_report.py, which scripts/update_sensitivity_section.py also uses
+to rewrite it alone. Runs are made with: gransol run cases/sensitivity/quick_<variant>.toml --out
+DIR/quick_<variant>_s<seed> --set run.seed=<seed>, and collected with --sensitivity DIR.
 """
 import glob, json, os, sys
 import numpy as np
