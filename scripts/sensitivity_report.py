@@ -34,6 +34,13 @@ def collect(runs_dir, x0, x1, t0):
     return sens
 
 
+def variant_stats(name, V, control):
+    """One variant's Table 2.3 numbers from {seed: V m/s} and the control's: V_m_s [mean, sd, n],
+    change_pct [mean, sd, n] (paired by seed, %; None for the control) and change_se_pct."""
+    ch, se = paired_change_pct(V, control) if name != "control" else (None, None)
+    return {"V_m_s": mean_sd(list(V.values())), "change_pct": ch, "change_se_pct": float(se) if se is not None else None}
+
+
 def record(sens, about=None):
     """The JSON record of collect()'s result: per variant V_m_s [mean, sd, n], change_pct [mean, sd, n]
     (paired, %), change_se_pct, per_seed_V_m_s, window_sd_m_s (the sd of the ROI speed over the
@@ -41,11 +48,8 @@ def record(sens, about=None):
     ctrl = sens.get("control", {"seeds": {}})["seeds"]
     rec = {}
     for n, e in sens.items():
-        ch, se = paired_change_pct(e["seeds"], ctrl) if n != "control" else (None, None)
-        rec[n] = {"V_m_s": mean_sd(list(e["seeds"].values())), "change_pct": ch,
-                  "change_se_pct": float(se) if se is not None else None,
-                  "per_seed_V_m_s": e["seeds"], "window_sd_m_s": e["window_sd"],
-                  "thesis_V_m_s": TABLE_2_3[n][0], "thesis_change_pct": TABLE_2_3[n][1]}
+        rec[n] = dict(variant_stats(n, e["seeds"], ctrl), per_seed_V_m_s=e["seeds"], window_sd_m_s=e["window_sd"],
+                      thesis_V_m_s=TABLE_2_3[n][0], thesis_change_pct=TABLE_2_3[n][1])
     if about:
         rec[ABOUT_KEY] = about
     return rec

@@ -16,6 +16,7 @@ Prints the table in Markdown. Units: V in m/s, changes in per cent.
 import argparse, json, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_series import TABLE_2_3, sensitivity_seeds, paired_change_pct, mean_sd  # noqa: E402
+from sensitivity_report import variant_stats  # noqa: E402
 
 # Table 2.3: variant -> thesis change of V against the control, % (run_series.TABLE_2_3)
 THESIS_CHANGE_PCT = {n: change for n, (_, change) in TABLE_2_3.items()}
@@ -24,11 +25,7 @@ THESIS_CHANGE_PCT = {n: change for n, (_, change) in TABLE_2_3.items()}
 def table(per_seed):
     """{variant: {seed: V}} -> {variant: {V_m_s, change_pct, change_se_pct}} (report_thesis.py's keys)"""
     ctrl = per_seed.get("control", {})
-    out = {}
-    for n, V in per_seed.items():
-        ch, se = paired_change_pct(V, ctrl) if n != "control" else (None, None)
-        out[n] = {"per_seed_V_m_s": V, "V_m_s": mean_sd(list(V.values())), "change_pct": ch, "change_se_pct": se}
-    return out
+    return {n: dict({"per_seed_V_m_s": V}, **variant_stats(n, V, ctrl)) for n, V in per_seed.items()}
 
 
 def fmt(st):
