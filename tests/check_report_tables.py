@@ -308,6 +308,23 @@ stl = rs.stiffness_check_lines({"E/100 control_s1": {"E_divided_by": 100, "varia
 check("stiffness check: one row, the note in the heading", sum(l.startswith("| E/") for l in stl) == 1
       and stl[0].endswith("scripts/check_sensitivity_stiffness.py; old build):") and "| E/100 | control, 1 | 1.0000 | 1.0100 | -0.99% | - | - |" in stl)
 
+# sensitivity_length (Table 2.3's change along a longer plane): bins [0, 1), [1, 2), [2, 3) m.
+import numpy as np  # noqa: E402
+import sensitivity_length as sl  # noqa: E402
+m, n = sl.bin_mean_speed([0.5, 0.7, 1.0, 2.9, 3.0, -0.1], [1.0, 2.0, 4.0, 6.0, 99.0, 99.0], [0.0, 1.0, 2.0, 3.0])
+check("bin_mean_speed: a bin's mean, left edge in, right edge and outside out",
+      np.allclose(m, [1.5, 4.0, 6.0]) and list(n) == [2, 1, 1])
+m, n = sl.bin_mean_speed([0.5], [1.0], [0.0, 1.0, 2.0])
+check("bin_mean_speed: an empty bin is nan", m[0] == 1.0 and np.isnan(m[1]) and n[1] == 0)
+# Three snapshots at 0.1, 0.2, 0.3 s; the window from 0.2 s. Bin 0: 2.0 then 4.0 -> 3.0 (a mean of the
+# snapshot means, not of the particles: 1 particle then 3); bin 1 empty at 0.2 s -> its 0.3 s value.
+snaps = [(0.1, [0.5], [100.0]), (0.2, [0.5], [2.0]), (0.3, [0.2, 0.4, 0.6, 1.5], [4.0, 4.0, 4.0, 8.0])]
+prof, times, rows = sl.window_profile(snaps, [0.0, 1.0, 2.0], 0.2)
+check("window_profile: mean over the window's snapshots of the per-snapshot means",
+      np.allclose(prof, [3.0, 8.0]) and times == [0.2, 0.3] and rows.shape == (2, 2))
+check("window_profile: no snapshot in the window gives nan", np.isnan(sl.window_profile(snaps, [0.0, 1.0], 0.5)[0][0]))
+check("change_pct: 100 (variant / control - 1)", np.allclose(sl.change_pct([1.0, 2.0], [1.1, 1.5]), [10.0, -25.0]))
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
