@@ -72,6 +72,15 @@ def read_snapshots(run_dir):
     return out
 
 
+def case_name(run_dir):
+    """The variant's name (mu_s_minus20, ...) from the run's summary.json case name, or the directory's."""
+    try:
+        name = json.load(open(os.path.join(run_dir, "summary.json")))["case"]
+    except (OSError, KeyError, ValueError):
+        return os.path.basename(os.path.normpath(run_dir))
+    return name.split("sensitivity_quick_")[-1]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("control")
@@ -81,6 +90,8 @@ def main(argv=None):
     ap.add_argument("--from-s", type=float, default=None, help="window start, s (default: the last 0.1 s)")
     ap.add_argument("--roi-mm", type=float, nargs="+", default=[35, 65, 105, 135, 200, 300],
                     help="pairs x0 x1 (mm) reported as Table 2.3's regions")
+    ap.add_argument("--plane-length-mm", type=float, help="recorded: the plane's length (outlet x), mm")
+    ap.add_argument("--about", help="recorded: a note on the runs (their build), shown in the report")
     ap.add_argument("--json")
     ap.add_argument("--png")
     a = ap.parse_args(argv)
@@ -97,7 +108,12 @@ def main(argv=None):
     rois = list(zip(a.roi_mm[0::2], a.roi_mm[1::2]))
     rec = {"control": os.path.abspath(a.control), "variant": os.path.abspath(a.variant), "from_s": t0,
            "to_s": t_end, "snapshots": [len(tc), len(tv)], "edges_m": edges.tolist(),
-           "V_control_m_s": pc.tolist(), "V_variant_m_s": pv.tolist(), "change_pct": ch.tolist(), "roi": {}}
+           "V_control_m_s": pc.tolist(), "V_variant_m_s": pv.tolist(), "change_pct": ch.tolist(), "roi": {},
+           "variant_name": case_name(a.variant)}
+    if a.plane_length_mm:
+        rec["plane_length_mm"] = a.plane_length_mm
+    if a.about:
+        rec["_about"] = a.about
     print(f"window {t0:.3f}-{t_end:.3f} s, {len(tc)} and {len(tv)} snapshots")
     print("| x, mm | V control, m/s | V variant, m/s | change |\n| --- | --- | --- | --- |")
     for i in range(len(edges) - 1):

@@ -105,10 +105,33 @@ def l140_lines(check):
     return lines
 
 
-def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None):
+def length_lines(check):
+    """The longer-plane check (docs/cases/sensitivity.md, session 32) from its record, as
+    scripts/sensitivity_length.py --json writes it (plus an optional _about): the paired change of one
+    seed in each of its regions, and the largest of its binned changes, with where it lies."""
+    roi = check.get("roi") or {}
+    if not roi:
+        return []
+    L = check.get("plane_length_mm")
+    lines = ["", f"**Along a longer plane** ({'the plane ' + format(L, '.0f') + ' mm long instead of 70, ' if L else ''}"
+             f"seed 1, control and {check.get('variant_name', 'the variant')}, t {check['from_s']:.2f}-{check['to_s']:.2f} s"
+             + (f"; {check[ABOUT_KEY]}" if check.get(ABOUT_KEY) else "") + "):", "",
+             "| region of interest | V control, m/s | V variant, m/s | change |", "| --- | --- | --- | --- |"]
+    for k, r in roi.items():
+        x0, x1 = k[:-3].split("-")
+        lines.append(f"| x in [{x0}, {x1}] mm | {r['V_control_m_s']:.4f} | {r['V_variant_m_s']:.4f} | {r['change_pct']:+.2f}% |")
+    ch = np.array([np.nan if c is None else c for c in check.get("change_pct", [])], dtype=float)
+    if len(ch) and np.isfinite(ch).any():
+        i = int(np.nanargmax(np.abs(ch)))
+        e = check["edges_m"]
+        lines += ["", f"Largest change over its {len(ch)} bins of x: {ch[i]:+.2f}% in x in [{e[i]*1e3:.0f}, {e[i+1]*1e3:.0f}] mm."]
+    return lines + [""]
+
+
+def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None):
     """The section's lines after its heading, from the record REC (record() or load_record()), the
     runs' directory as shown, the ROI (m) and window start (s), the L140 and E100 check records (or
-    None) and the figure's file name (or None)."""
+    None), the figure's file name (or None) and the longer-plane check's record (or None)."""
     ctrl = rec.get("control", {}).get("per_seed_V_m_s", {})
     lines = [f"Runs: `{runs_label}` (cases/sensitivity/quick_*.toml, seeds " +
              ", ".join(str(k) for k in sorted(ctrl)) + "). Observable: mean speed of the particles with centres in "
@@ -152,6 +175,8 @@ def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name
         for n in TABLE_2_3 if n in rec), ""]
     if l140:
         lines += l140_lines(l140)
+    if length:
+        lines += length_lines(length)
     if e100:
         lines += [""] + stiffness_check_lines(e100) + [""]
     return lines
