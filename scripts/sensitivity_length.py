@@ -81,6 +81,20 @@ def case_name(run_dir):
     return name.split("sensitivity_quick_")[-1]
 
 
+def run_seed(run_dir):
+    """The seed a run was made with, from its first snapshot's metadata (None if absent)."""
+    import h5py
+    files = sorted(glob.glob(os.path.join(run_dir, "snapshots", "snap_*.h5")))
+    if not files:
+        return None
+    with h5py.File(files[0], "r") as h:
+        meta = h.attrs.get("metadata")
+    try:
+        return json.loads(meta).get("seed") if meta is not None else None
+    except ValueError:
+        return None
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("control")
@@ -109,7 +123,9 @@ def main(argv=None):
     rec = {"control": os.path.abspath(a.control), "variant": os.path.abspath(a.variant), "from_s": t0,
            "to_s": t_end, "snapshots": [len(tc), len(tv)], "edges_m": edges.tolist(),
            "V_control_m_s": pc.tolist(), "V_variant_m_s": pv.tolist(), "change_pct": ch.tolist(), "roi": {},
-           "variant_name": case_name(a.variant)}
+           "variant_name": case_name(a.variant), "seeds": [run_seed(a.control), run_seed(a.variant)]}
+    if rec["seeds"][0] != rec["seeds"][1]:
+        print(f"warning: the runs' seeds differ ({rec['seeds']}): the change is not paired", file=sys.stderr)
     if a.plane_length_mm:
         rec["plane_length_mm"] = a.plane_length_mm
     if a.about:

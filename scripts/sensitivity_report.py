@@ -114,7 +114,7 @@ def length_lines(check):
         return []
     L = check.get("plane_length_mm")
     lines = ["", f"**Along a longer plane** ({'the plane ' + format(L, '.0f') + ' mm long instead of 70, ' if L else ''}"
-             f"seed 1, control and {check.get('variant_name', 'the variant')}, t {check['from_s']:.2f}-{check['to_s']:.2f} s"
+             f"seed {(check.get('seeds') or ['?'])[0]}, control and {check.get('variant_name', 'the variant')}, t {check['from_s']:.2f}-{check['to_s']:.2f} s"
              + (f"; {check[ABOUT_KEY]}" if check.get(ABOUT_KEY) else "") + "):", "",
              "| region of interest | V control, m/s | V variant, m/s | change |", "| --- | --- | --- | --- |"]
     for k, r in roi.items():

@@ -326,12 +326,12 @@ check("window_profile: no snapshot in the window gives nan", np.isnan(sl.window_
 check("change_pct: 100 (variant / control - 1)", np.allclose(sl.change_pct([1.0, 2.0], [1.1, 1.5]), [10.0, -25.0]))
 
 # length_lines: the longer-plane check's record as sensitivity_length.py writes it.
-ll = sr.length_lines({"from_s": 0.3, "to_s": 0.45, "plane_length_mm": 310, "variant_name": "mu_s_minus20", "_about": "b1",
+ll = sr.length_lines({"from_s": 0.3, "to_s": 0.45, "plane_length_mm": 310, "variant_name": "mu_s_minus20", "_about": "b1", "seeds": [2, 2],
                       "edges_m": [0.0, 0.1, 0.2, 0.3], "change_pct": [1.0, -4.0, None],
                       "roi": {"200-300 mm": {"V_control_m_s": 1.0, "V_variant_m_s": 1.03, "change_pct": 3.0}}})
 check("length_lines: the region's row, the heading, and the largest |change| with its bin",
       "| x in [200, 300] mm | 1.0000 | 1.0300 | +3.00% |" in ll
-      and any("310 mm long instead of 70, seed 1, control and mu_s_minus20, t 0.30-0.45 s; b1):" in l for l in ll)
+      and any("310 mm long instead of 70, seed 2, control and mu_s_minus20, t 0.30-0.45 s; b1):" in l for l in ll)
       and any("-4.00% in x in [100, 200] mm" in l for l in ll))
 check("length_lines: nothing without regions", sr.length_lines({"from_s": 0.3, "to_s": 0.4}) == [])
 
