@@ -31,8 +31,7 @@ def bin_mean_speed(x, speed, edges):
     ok = (idx >= 0) & (idx < len(edges) - 1)
     n = np.bincount(idx[ok], minlength=len(edges) - 1).astype(float)
     s = np.bincount(idx[ok], weights=speed[ok], minlength=len(edges) - 1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(n > 0, s / np.where(n > 0, n, 1), np.nan), n
+    return np.where(n > 0, s / np.maximum(n, 1.0), np.nan), n
 
 
 def window_profile(snapshots, edges, t0):
