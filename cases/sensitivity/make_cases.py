@@ -6,7 +6,7 @@ The thesis gives no wall properties, no rolling friction ("aside from the coeffi
 friction") and no inlet geometry for this study. Assumptions, listed in docs/cases/sensitivity.md:
 particle-wall properties equal the particle-particle set; no rolling friction; the inlet stream is
 a 20 mm long box across the width, topped up every 10 ms to the volume fraction that carries
-1.20 kg/s at 1 m/s; walls frictionless at the sides. Observable: mean velocity magnitude in the
+1.20 kg/s at 1 m/s; the full case's side walls carry the particle-wall set (mu_s included). Observable: mean velocity magnitude in the
 region of interest x in [200, 300] mm once steady.
 full: the whole 80 mm width, real E, region of interest x in [200, 300] mm.
 quick (session 8): a 4 mm periodic strip of the width, E / 1000, the first 70 mm of the plane,
@@ -15,6 +15,9 @@ region of interest x in [35, 65] mm, 0.16 s (steady from about 0.09 s); one time
 run costs about 6 core-minutes.
 Both: a particle past the outlet is deleted within 100 us (contact.outlet_delete_within_steps):
 deleting each one at the next step rebuilt the lists every few steps (75% of the run time).
+check_walls_W<w>_<variant> (session 33): the quick case on a strip w mm wide bounded by two side
+walls with the particle-wall set instead of periodic in y, to measure how far side-wall friction
+slows the flow and whether it turns d_p's sign (docs/cases/sensitivity.md "Session 33").
 """
 import os
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -24,10 +27,13 @@ VARIANTS = [("control", {})] + [
 ]
 
 
-def write(fid, name, over):
+def write(fid, name, over, wall_width=None):
+    """wall_width (m): None for the study's own cases; otherwise a quick case walled at 0 and
+    wall_width in y, written as check_walls_W<mm>_<name>.toml."""
     p = dict(CONTROL, **over)
-    quick = fid == "quick"
-    width = 0.004 if quick else 0.080
+    quick = fid != "full"
+    walled = (not quick) or wall_width is not None
+    width = wall_width if wall_width is not None else (0.004 if quick else 0.080)
     length = 0.070 if quick else 0.410
     Es = 1e-3 if quick else 1.0
     # The inlet: a box 20 mm long and 8.5 mm tall (z 0.5-9.0 mm) across the width, its particles
@@ -36,8 +42,10 @@ def write(fid, name, over):
     # over the 80 mm width, as Table 2.3's study was fed (measured on the quick control: 0.55 gave
     # 126 g/s per 8 mm, i.e. 1.26 kg/s full width).
     phi = 0.524
-    L = [f"# Table 2.3 sensitivity study, {fid}: {name}. Written by make_cases.py.",
-         "[run]", f'name = "sensitivity_{fid}_{name}"', f"duration_s = {0.16 if quick else 3.0}",
+    stem = f"check_walls_W{round(width * 1e3)}_{name}" if wall_width is not None else f"{fid}_{name}"
+    what = f"quick with side walls {width * 1e3:g} mm apart" if wall_width is not None else fid
+    L = [f"# Table 2.3 sensitivity study, {what}: {name}. Written by make_cases.py.",
+         "[run]", f'name = "sensitivity_{stem}"', f"duration_s = {0.16 if quick else 3.0}",
          f"dt_s = {1.25e-6 if quick else 2e-8}", "seed = 1",
          "[output]", "timeseries_interval_s = 0.01", f"snapshot_interval_s = {0.01 if quick else 0.05}",
          "[materials]", f"E_scale = {Es}",
@@ -48,19 +56,25 @@ def write(fid, name, over):
          "[contact]", 'rolling = "none"', f"skin_m = {(0.5 if quick else 0.25) * p['d']:.6g}",
          f"outlet_delete_within_steps = {100 if quick else 5000}",
          "[domain]", "lo_m = [-0.001, 0.0, -0.001]", f"hi_m = [{length + 0.01}, {width}, 0.05]",
-         f"periodic = [false, {'true' if quick else 'false'}, false]", "incline_deg = 31.0",
+         f"periodic = [false, {'false' if walled else 'true'}, false]", "incline_deg = 31.0",
          "[[wall]]", 'name = "plane"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [0.0, 0.0, 1.0]",
          "[[wall]]", 'name = "back"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [1.0, 0.0, 0.0]"]
-    if not quick:
+    if walled:
         L += ["[[wall]]", 'name = "side_left"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [0.0, 1.0, 0.0]",
               "[[wall]]", 'name = "side_right"', 'type = "plane"', 'material = "sens_wall"', f"origin_m = [0.0, {width}, 0.0]", "normal = [0.0, -1.0, 0.0]"]
     L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
           f"phi = {phi:.4f}", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01", 'material = "sens_particle"', f"diameter_m = {p['d']:.6g}",
           "[[outlet]]", f"origin_m = [{length}, 0.0, 0.0]", "normal = [1.0, 0.0, 0.0]"]
-    with open(os.path.join(HERE, f"{fid}_{name}.toml"), "w") as f:
+    with open(os.path.join(HERE, f"{stem}.toml"), "w") as f:
         f.write("\n".join(L) + "\n")
 
 
 for fid in ("quick", "full"):
     for name, over in VARIANTS:
         write(fid, name, over)
+# The side-wall check (session 33): 8 and 16 mm walled strips for the control, and the two
+# variants whose Table 2.3 changes the quick strip misses most (mu_s -20%, d_p 600 um) at 8 mm.
+for w, names in ((0.008, ("control", "mu_s_minus20", "d_plus20")), (0.016, ("control",))):
+    for name, over in VARIANTS:
+        if name in names:
+            write("quick", name, over, wall_width=w)
