@@ -73,9 +73,8 @@ if sens:
     # The stiffness check (docs/cases/sensitivity.md), written by scripts/check_sensitivity_stiffness.py.
     chk_E = os.path.join(OUT, "sensitivity_check_E100.json")
     e100 = json.load(open(chk_E)) if os.path.exists(chk_E) else None
-    # The longer-plane check (docs/cases/sensitivity.md, session 32), written by scripts/sensitivity_length.py.
-    chk_L = os.path.join(OUT, "sensitivity_check_L320.json")
-    l320 = json.load(open(chk_L)) if os.path.exists(chk_L) else None
+    # The longer-plane checks (docs/cases/sensitivity.md, sessions 32-33), written by scripts/sensitivity_length.py.
+    l320 = sensitivity_report.load_length_checks(OUT)
     rec[sensitivity_report.SECTION_KEY] = {"runs": args.sensitivity, "roi_m": args.roi, "from_s": args.t0,
                                            "figure": "table2_3_sensitivity_quick.png" if has_fig else None}
     lines += sensitivity_report.section_lines(rec, args.sensitivity, args.roi[0], args.roi[1], args.t0, l140, e100,

@@ -105,33 +105,59 @@ def l140_lines(check):
     return lines
 
 
-def length_lines(check):
-    """The longer-plane check (docs/cases/sensitivity.md, session 32) from its record, as
-    scripts/sensitivity_length.py --json writes it (plus an optional _about): the paired change of one
-    seed in each of its regions, and the largest of its binned changes, with where it lies."""
-    roi = check.get("roi") or {}
-    if not roi:
+LENGTH_CHECK_GLOB = "sensitivity_check_L320*.json"  # the longer-plane checks' records, beside the report
+
+
+def load_length_checks(out_dir):
+    """The longer-plane checks' records in OUT_DIR (LENGTH_CHECK_GLOB, by file name), or None."""
+    import glob
+    paths = sorted(glob.glob(os.path.join(out_dir, LENGTH_CHECK_GLOB)))
+    return [json.load(open(p)) for p in paths] or None
+
+
+def length_lines(checks, rec=None):
+    """The longer-plane checks (docs/cases/sensitivity.md, sessions 32-33) as one table: a row per
+    record (as scripts/sensitivity_length.py --json writes it, plus an optional _about), in Table
+    2.3's order, with the thesis's change, the quick study's paired change from REC (the section's
+    record, or None) and the one-seed paired change in each of the records' regions of x; then the
+    largest of each record's binned changes, with where it lies. Changes in per cent, x in mm."""
+    checks = [c for c in (checks or []) if c.get("roi")]
+    if not checks:
         return []
-    L = check.get("plane_length_mm")
-    lines = ["", f"**Along a longer plane** ({'the plane ' + format(L, '.0f') + ' mm long instead of 70, ' if L else ''}"
-             f"seed {(check.get('seeds') or ['?'])[0]}, control and {check.get('variant_name', 'the variant')}, t {check['from_s']:.2f}-{check['to_s']:.2f} s"
-             + (f"; {check[ABOUT_KEY]}" if check.get(ABOUT_KEY) else "") + "):", "",
-             "| region of interest | V control, m/s | V variant, m/s | change |", "| --- | --- | --- | --- |"]
-    for k, r in roi.items():
-        x0, x1 = k[:-3].split("-")
-        lines.append(f"| x in [{x0}, {x1}] mm | {r['V_control_m_s']:.4f} | {r['V_variant_m_s']:.4f} | {r['change_pct']:+.2f}% |")
-    ch = np.array([np.nan if c is None else c for c in check.get("change_pct", [])], dtype=float)
-    if len(ch) and np.isfinite(ch).any():
-        i = int(np.nanargmax(np.abs(ch)))
-        e = check["edges_m"]
-        lines += ["", f"Largest change over its {len(ch)} bins of x: {ch[i]:+.2f}% in x in [{e[i]*1e3:.0f}, {e[i+1]*1e3:.0f}] mm."]
+    order = list(TABLE_2_3)
+    checks.sort(key=lambda c: order.index(c.get("variant_name")) if c.get("variant_name") in order else len(order))
+    regions = sorted({k for c in checks for k in c["roi"]}, key=lambda k: tuple(float(x) for x in k[:-3].split("-")))
+    lengths = sorted({format(c["plane_length_mm"], ".0f") for c in checks if c.get("plane_length_mm")})
+    abouts = sorted({c[ABOUT_KEY] for c in checks if c.get(ABOUT_KEY)})
+    windows = sorted({f"{c['from_s']:.2f}-{c['to_s']:.2f} s" for c in checks})
+    lines = ["", f"**Along a longer plane** ({'the plane ' + ' and '.join(lengths) + ' mm long instead of 70; ' if lengths else ''}"
+             f"t {', '.join(windows)}" + (f"; {'; '.join(abouts)}" if abouts else "") + "). One seed per row; "
+             "each change is paired with the control of the same seed and plane:", "",
+             "| variant | seed | thesis change | quick paired change | " + " | ".join(
+                 "x in [{}, {}] mm".format(*k[:-3].split("-")) for k in regions) + " |",
+             "| --- | --- | --- | --- | " + " | ".join("---" for _ in regions) + " |"]
+    notes = []
+    for c in checks:
+        name = c.get("variant_name", "?")
+        th = TABLE_2_3.get(name)
+        q = (rec or {}).get(name, {}).get("change_pct")
+        cells = [f"{c['roi'][k]['change_pct']:+.2f}%" if k in c["roi"] else "" for k in regions]
+        lines.append(f"| {name} | {(c.get('seeds') or ['?'])[0]} | {format(th[1], '+.2f') + '%' if th else ''} | "
+                     f"{format(q[0], '+.2f') + '% +- ' + format(q[1], '.2f') if q else ''} | " + " | ".join(cells) + " |")
+        ch = np.array([np.nan if v is None else v for v in c.get("change_pct", [])], dtype=float)
+        if len(ch) and np.isfinite(ch).any():
+            i = int(np.nanargmax(np.abs(ch)))
+            e = c["edges_m"]
+            notes.append(f"{name} {ch[i]:+.2f}% in x in [{e[i]*1e3:.0f}, {e[i+1]*1e3:.0f}] mm (of {len(ch)} bins)")
+    if notes:
+        lines += ["", "Largest binned change: " + "; ".join(notes) + "."]
     return lines + [""]
 
 
 def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None):
     """The section's lines after its heading, from the record REC (record() or load_record()), the
     runs' directory as shown, the ROI (m) and window start (s), the L140 and E100 check records (or
-    None), the figure's file name (or None) and the longer-plane check's record (or None)."""
+    None), the figure's file name (or None) and the longer-plane checks' records (a list, or None)."""
     ctrl = rec.get("control", {}).get("per_seed_V_m_s", {})
     lines = [f"Runs: `{runs_label}` (cases/sensitivity/quick_*.toml, seeds " +
              ", ".join(str(k) for k in sorted(ctrl)) + "). Observable: mean speed of the particles with centres in "
@@ -176,7 +202,7 @@ def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name
     if l140:
         lines += l140_lines(l140)
     if length:
-        lines += length_lines(length)
+        lines += length_lines(length, rec)
     if e100:
         lines += [""] + stiffness_check_lines(e100) + [""]
     return lines

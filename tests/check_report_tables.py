@@ -325,15 +325,25 @@ check("window_profile: mean over the window's snapshots of the per-snapshot mean
 check("window_profile: no snapshot in the window gives nan", np.isnan(sl.window_profile(snaps, [0.0, 1.0], 0.5)[0][0]))
 check("change_pct: 100 (variant / control - 1)", np.allclose(sl.change_pct([1.0, 2.0], [1.1, 1.5]), [10.0, -25.0]))
 
-# length_lines: the longer-plane check's record as sensitivity_length.py writes it.
-ll = sr.length_lines({"from_s": 0.3, "to_s": 0.45, "plane_length_mm": 310, "variant_name": "mu_s_minus20", "_about": "b1", "seeds": [2, 2],
-                      "edges_m": [0.0, 0.1, 0.2, 0.3], "change_pct": [1.0, -4.0, None],
-                      "roi": {"200-300 mm": {"V_control_m_s": 1.0, "V_variant_m_s": 1.03, "change_pct": 3.0}}})
-check("length_lines: the region's row, the heading, and the largest |change| with its bin",
-      "| x in [200, 300] mm | 1.0000 | 1.0300 | +3.00% |" in ll
-      and any("310 mm long instead of 70, seed 2, control and mu_s_minus20, t 0.30-0.45 s; b1):" in l for l in ll)
-      and any("-4.00% in x in [100, 200] mm" in l for l in ll))
-check("length_lines: nothing without regions", sr.length_lines({"from_s": 0.3, "to_s": 0.4}) == [])
+# length_lines: the longer-plane checks' records as sensitivity_length.py writes them, one row each in
+# Table 2.3's order (mu_s_plus20 before d_plus20 whatever the input order), the quick paired change
+# from the section's record, a blank cell where a record lacks a region, and each record's largest
+# |binned change| with its bin; the regions' columns in order of x.
+rec_q = {"mu_s_plus20": {"change_pct": [-0.99, 0.12, 3]}}
+base = {"from_s": 0.3, "to_s": 0.45, "plane_length_mm": 310, "_about": "b1", "edges_m": [0.0, 0.1, 0.2, 0.3]}
+ll = sr.length_lines([dict(base, variant_name="d_plus20", seeds=[1, 1], change_pct=[0.5, None, -0.7],
+                           roi={"200-300 mm": {"change_pct": -0.56}}),
+                      dict(base, variant_name="mu_s_plus20", seeds=[2, 2], change_pct=[1.0, -4.0, None],
+                           roi={"35-65 mm": {"change_pct": -1.12}, "200-300 mm": {"change_pct": -3.58}})], rec_q)
+rows = [l for l in ll if l.startswith("| mu_s_plus20") or l.startswith("| d_plus20")]
+check("length_lines: one row per record in Table 2.3's order, thesis and quick changes beside the regions",
+      rows == ["| mu_s_plus20 | 2 | -5.39% | -0.99% +- 0.12 | -1.12% | -3.58% |",
+               "| d_plus20 | 1 | +4.00% |  |  | -0.56% |"]
+      and "| variant | seed | thesis change | quick paired change | x in [35, 65] mm | x in [200, 300] mm |" in ll
+      and any("310 mm long instead of 70; t 0.30-0.45 s; b1)" in l for l in ll))
+check("length_lines: each record's largest |binned change| with its bin",
+      any("mu_s_plus20 -4.00% in x in [100, 200] mm (of 3 bins); d_plus20 -0.70% in x in [200, 300] mm" in l for l in ll))
+check("length_lines: nothing without regions", sr.length_lines([{"from_s": 0.3, "to_s": 0.4}]) == [] and sr.length_lines(None) == [])
 
 if failures:
     print(f"{len(failures)} check(s) failed")
