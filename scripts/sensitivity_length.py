@@ -72,12 +72,20 @@ def read_snapshots(run_dir):
 
 
 def case_name(run_dir):
-    """The variant's name (mu_s_minus20, ...) from the run's summary.json case name, or the directory's."""
+    """The variant's name (mu_s_minus20, ...) from the run's summary.json case name
+    (sensitivity_quick_<variant> or sensitivity_check_walls_W<mm>_<variant>), or the directory's."""
     try:
         name = json.load(open(os.path.join(run_dir, "summary.json")))["case"]
     except (OSError, KeyError, ValueError):
         return os.path.basename(os.path.normpath(run_dir))
-    return name.split("sensitivity_quick_")[-1]
+    return variant_of(name)
+
+
+def variant_of(case):
+    """The Table 2.3 variant a sensitivity case's name ends in: 'sensitivity_quick_mu_s_minus20' and
+    'sensitivity_check_walls_W8_mu_s_minus20' both give 'mu_s_minus20'; other names pass unchanged."""
+    import re
+    return re.sub(r"^sensitivity_(quick|check_walls_W[0-9]+)_", "", case)
 
 
 def run_seed(run_dir):

@@ -323,6 +323,9 @@ prof, times, rows = sl.window_profile(snaps, [0.0, 1.0, 2.0], 0.2)
 check("window_profile: mean over the window's snapshots of the per-snapshot means",
       np.allclose(prof, [3.0, 8.0]) and times == [0.2, 0.3] and rows.shape == (2, 2))
 check("window_profile: no snapshot in the window gives nan", np.isnan(sl.window_profile(snaps, [0.0, 1.0], 0.5)[0][0]))
+check("variant_of: the variant from the quick and the walled case names, others unchanged",
+      [sl.variant_of(c) for c in ("sensitivity_quick_mu_s_minus20", "sensitivity_check_walls_W16_d_plus20", "sensitivity_full_control")]
+      == ["mu_s_minus20", "d_plus20", "sensitivity_full_control"])
 check("change_pct: 100 (variant / control - 1)", np.allclose(sl.change_pct([1.0, 2.0], [1.1, 1.5]), [10.0, -25.0]))
 
 # length_lines: the longer-plane checks' records as sensitivity_length.py writes them, one row each in
