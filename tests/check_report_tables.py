@@ -328,6 +328,25 @@ check("variant_of: the variant from the quick and the walled case names, others 
       == ["mu_s_minus20", "d_plus20", "sensitivity_full_control"])
 check("change_pct: 100 (variant / control - 1)", np.allclose(sl.change_pct([1.0, 2.0], [1.1, 1.5]), [10.0, -25.0]))
 
+# wall_check (the side-wall check): the distance from the nearer wall folds both walls, and the
+# window's V is a mean of snapshot means (not of particles), its halves split the snapshots, and the
+# profile bins the distance. Snapshot 1 (t 0.1): ROI particles at y 0.5, 7.5, 4 mm of an 8 mm strip,
+# speeds 1, 3, 5 (one particle outside the ROI, speed 100); snapshot 2 (t 0.2): y 1.0, speed 2; the
+# 0.05 s snapshot lies before the window.
+import wall_check as wc
+check("wall_distance: min(y, W - y)", np.allclose(wc.wall_distance([0.0005, 0.0075, 0.004], 0.008), [0.0005, 0.0005, 0.004]))
+P = lambda xs, ys: np.array([[x, y, 0.001] for x, y in zip(xs, ys)])
+wsnaps = [(0.05, P([0.05], [0.004]), np.array([50.0])),
+          (0.1, P([0.04, 0.05, 0.06, 0.09], [0.0005, 0.0075, 0.004, 0.004]), np.array([1.0, 3.0, 5.0, 100.0])),
+          (0.2, P([0.05], [0.001]), np.array([2.0]))]
+ws = wc.window_stats(wsnaps, 0.035, 0.065, 0.09, 0.008, [0.0, 0.002, 0.006])
+check("window_stats: V = mean of the snapshot means (3 and 2), halves, count and profile by wall distance",
+      ws is not None and np.isclose(ws["V_m_s"], 2.5) and np.isclose(ws["V_first_half_m_s"], 3.0)
+      and np.isclose(ws["V_second_half_m_s"], 2.0) and np.isclose(ws["n_in_roi"], 2.0) and ws["snapshots"] == [0.1, 0.2]
+      and np.allclose(ws["profile_m_s"], [(2.0 + 2.0) / 2, 5.0]))
+check("window_stats: no profile for a periodic run, None for an empty window",
+      wc.window_stats(wsnaps, 0.035, 0.065, 0.09)["profile_m_s"] is None and wc.window_stats(wsnaps, 0.035, 0.065, 0.5) is None)
+
 # length_lines: the longer-plane checks' records as sensitivity_length.py writes them, one row each in
 # Table 2.3's order (mu_s_plus20 before d_plus20 whatever the input order), the quick paired change
 # from the section's record, a blank cell where a record lacks a region, and each record's largest
