@@ -697,8 +697,15 @@ int Simulation::run() {
       }
     }
     if (code == 0) {
+      // The final row and snapshot. When the last step falls on the output grid they are the ones
+      // the grid owes at this step, so the counters move past it: a run continued from final.h5
+      // must not write this time a second time (it did until session 33: a duplicated snapshot).
       record_timeseries();
-      if (snap_every_ > 0) write_snapshot();
+      if (sys_->step_count >= next_ts_step_) next_ts_step_ += ts_every_;
+      if (snap_every_ > 0) {
+        write_snapshot();
+        if (next_snap_step_ >= 0 && sys_->step_count >= next_snap_step_) next_snap_step_ += snap_every_;
+      }
       write_checkpoint(opt_.out_dir + "/checkpoints/final.h5");
     }
   } catch (const InstabilityError& e) {

@@ -245,7 +245,7 @@ TEST_CASE("restart from a checkpoint equals the uninterrupted run bit for bit", 
   const fs::path base = fs::temp_directory_path() / ("gransol_restart_" + std::to_string(::getpid()));
   fs::remove_all(base);
   const std::string text = bed_case(296.15, "") + "";
-  std::vector<std::string> sets = {"output.checkpoint_interval_s=0.012", "run.duration_s=0.02"};
+  std::vector<std::string> sets = {"output.checkpoint_interval_s=0.012", "run.duration_s=0.02", "output.snapshot_interval_s=0.005"};
   {
     RunOptions o;
     o.out_dir = (base / "a").string();
@@ -275,6 +275,34 @@ TEST_CASE("restart from a checkpoint equals the uninterrupted run bit for bit", 
   std::ifstream ta(base / "a/timeseries.csv"), tb(base / "b/timeseries.csv");
   std::string sa((std::istreambuf_iterator<char>(ta)), {}), sb((std::istreambuf_iterator<char>(tb)), {});
   CHECK(sa == sb);
+  // A run continued from another's final state (final.h5 at 0.01 s, on the output grid) to 0.02 s
+  // writes the uninterrupted run's rows and snapshots, each time once: the final row and snapshot
+  // of the first part are not written again when the second starts.
+  {
+    RunOptions o;
+    o.out_dir = (base / "c").string();
+    o.quiet = true;
+    std::vector<std::string> half = sets;
+    half[1] = "run.duration_s=0.01";
+    Simulation c1(load_case_text(text, "bed.toml", half), o);
+    REQUIRE(c1.run() == 0);
+    o.restart = (base / "c/checkpoints/final.h5").string();
+    Simulation c2(load_case_text(text, "bed.toml", sets), o);
+    REQUIRE(c2.run() == 0);
+  }
+  std::ifstream tc(base / "c/timeseries.csv");
+  std::string sc((std::istreambuf_iterator<char>(tc)), {});
+  CHECK(sc == sa);
+  auto snapshot_times = [&](const char* run) {
+    std::vector<double> t;
+    for (int k = 0; fs::exists(base / run / "snapshots" / ("snap_00000" + std::to_string(k) + ".h5")); ++k)
+      t.push_back(io::H5File::open_read((base / run / "snapshots" / ("snap_00000" + std::to_string(k) + ".h5")).string())
+                      .read_attr_double("time_s"));
+    return t;
+  };
+  const auto snap_a = snapshot_times("a"), snap_c = snapshot_times("c");
+  CHECK(snap_a.size() == 5);  // 0, 0.005, ..., 0.02 s
+  CHECK(snap_c == snap_a);
   // A directory that already holds a run is refused without --overwrite
   RunOptions o;
   o.out_dir = (base / "a").string();
