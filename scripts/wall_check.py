@@ -64,7 +64,9 @@ def window_stats(snapshots, x0, x1, t0, width=None, edges=None):
 
 
 def read_run(run_dir):
-    """(snapshots [(t s, position m, speed m/s)], width m or None if periodic in y, case name)."""
+    """(snapshots [(t s, position m, speed m/s)], width m or None if periodic in y, case name). A run
+    continued from its final state writes that state's time again as its first snapshot; a snapshot
+    at the time of an earlier one is skipped, so it is not counted twice."""
     import h5py, tomllib
     with open(os.path.join(run_dir, "case.toml"), "rb") as f:
         case = tomllib.load(f)
@@ -74,7 +76,10 @@ def read_run(run_dir):
     snaps = []
     for p in sorted(glob.glob(os.path.join(run_dir, "snapshots", "snap_*.h5"))):
         with h5py.File(p, "r") as h:
-            snaps.append((float(h.attrs["time_s"]), h["position"][()], np.linalg.norm(h["velocity"][()], axis=1)))
+            t = float(h.attrs["time_s"])
+            if snaps and abs(t - snaps[-1][0]) < 1e-9:
+                continue
+            snaps.append((t, h["position"][()], np.linalg.norm(h["velocity"][()], axis=1)))
     return snaps, width, case.get("run", {}).get("name", os.path.basename(os.path.normpath(run_dir)))
 
 
