@@ -75,10 +75,13 @@ if sens:
     e100 = json.load(open(chk_E)) if os.path.exists(chk_E) else None
     # The longer-plane checks (docs/cases/sensitivity.md, sessions 32-33), written by scripts/sensitivity_length.py.
     l320 = sensitivity_report.load_length_checks(OUT)
+    # The side-wall check (docs/cases/sensitivity.md, session 33), written by scripts/wall_check.py --json.
+    chk_W = os.path.join(OUT, sensitivity_report.WALLS_CHECK)
+    walls = json.load(open(chk_W)) if os.path.exists(chk_W) else None
     rec[sensitivity_report.SECTION_KEY] = {"runs": args.sensitivity, "roi_m": args.roi, "from_s": args.t0,
                                            "figure": "table2_3_sensitivity_quick.png" if has_fig else None}
     lines += sensitivity_report.section_lines(rec, args.sensitivity, args.roi[0], args.roi[1], args.t0, l140, e100,
-                                              rec[sensitivity_report.SECTION_KEY]["figure"], l320)
+                                              rec[sensitivity_report.SECTION_KEY]["figure"], l320, walls)
     json.dump(rec, open(os.path.join(OUT, "sensitivity_quick.json"), "w"), indent=1)
 else:
     lines += ["Not run: pass `--sensitivity DIR` with runs named `quick_<variant>_s<seed>` (docs/cases/sensitivity.md).", ""]

@@ -154,7 +154,23 @@ def length_lines(checks, rec=None):
     return lines + [""]
 
 
-def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None):
+WALLS_CHECK = "sensitivity_check_walls.json"  # the side-wall check's record (scripts/wall_check.py --json), beside the report
+
+
+def walls_lines(record):
+    """The side-wall check (docs/cases/sensitivity.md, session 33) from its record, as
+    scripts/wall_check.py --json writes it: the quick ROI's V on walled and periodic strips, with each
+    variant's change against its control, and V by distance from the nearer wall."""
+    if not record or not record.get("rows"):
+        return []
+    from wall_check import table_lines
+    roi = record.get("roi_mm", [35, 65])
+    return ["", f"**Between side walls** (the quick case walled at the sides instead of periodic in y; V in x in "
+            f"[{roi[0]:g}, {roi[1]:g}] mm; one seed" + (f"; {record[ABOUT_KEY]}" if record.get(ABOUT_KEY) else "") + "):", ""] + \
+        table_lines(record) + [""]
+
+
+def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None, walls=None):
     """The section's lines after its heading, from the record REC (record() or load_record()), the
     runs' directory as shown, the ROI (m) and window start (s), the L140 and E100 check records (or
     None), the figure's file name (or None) and the longer-plane checks' records (a list, or None)."""
@@ -203,6 +219,7 @@ def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name
         lines += l140_lines(l140)
     if length:
         lines += length_lines(length, rec)
+    lines += walls_lines(walls)
     if e100:
         lines += [""] + stiffness_check_lines(e100) + [""]
     return lines

@@ -3,8 +3,9 @@
 to the next "## " heading) from docs/report/sensitivity_quick.json, without the run directories the
 rest of the report is built from. With --runs it first recomputes that JSON and the section's
 figure from the quick runs (scripts/sensitivity_report.py: the same functions report_thesis.py
---sensitivity calls). The L140, E100 and L320 checks come from their records beside the report
-(sensitivity_check_L140.json, sensitivity_check_E100.json, sensitivity_check_L320*.json).
+--sensitivity calls). The L140, E100, L320 and side-wall checks come from their records beside the
+report (sensitivity_check_L140.json, sensitivity_check_E100.json, sensitivity_check_L320*.json,
+sensitivity_check_walls.json).
 
 Usage: scripts/update_sensitivity_section.py [--runs DIR [--about TEXT] [--roi X0 X1] [--from T0]]
                                              [--json docs/report/sensitivity_quick.json]
@@ -46,12 +47,12 @@ if not meta:
     sys.exit(f"update_sensitivity_section.py: {args.json}: no '{sr.SECTION_KEY}' entry (runs, roi_m, from_s); "
              "rebuild it with --runs DIR or scripts/report_thesis.py --sensitivity DIR")
 checks = {}
-for k in ("L140", "E100"):
-    p = os.path.join(out_dir, f"sensitivity_check_{k}.json")
+for k, name in (("L140", "sensitivity_check_L140.json"), ("E100", "sensitivity_check_E100.json"), ("walls", sr.WALLS_CHECK)):
+    p = os.path.join(out_dir, name)
     checks[k] = json.load(open(p)) if os.path.exists(p) else None
 section = [SECTION_TITLE, ""] + sr.section_lines(rec, meta["runs"], meta["roi_m"][0], meta["roi_m"][1], meta["from_s"],
                                                  checks["L140"], checks["E100"], meta.get("figure"),
-                                                 sr.load_length_checks(out_dir))
+                                                 sr.load_length_checks(out_dir), checks["walls"])
 ok, msg = rewrite_heading_section(args.report, SECTION_TITLE, section, "Table 2.3", args.check)
 print(msg)
 sys.exit(0 if ok else 1)

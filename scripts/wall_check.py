@@ -3,16 +3,19 @@
 side walls slows the quick flow, from runs of cases/sensitivity/check_walls_W<mm>_<variant>.toml
 (the quick case walled at y = 0 and y = W instead of periodic) beside runs of the periodic quick case.
 
-  wall_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s 0.09] [--halves] [--wall-edges-mm 0 0.5 1 2 4]
-                [--json OUT]
+  wall_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s T0 [T0 ...]] [--to-s T1 [T1 ...]]
+                [--wall-edges-mm 0 0.5 1 2 4]
+                [--about TEXT] [--json OUT]
 
-For each run: V, Table 2.3's observable (the mean over the snapshots at t >= T0 (s) of each
+For each run: V, Table 2.3's observable (the mean over the snapshots at T0 <= t <= T1 (s) of each
 snapshot's mean speed (m/s) of the particles with centres in x in [x0, x1] (mm), the estimator of
 run_series.roi_series); V over the first and the second half of the window (a walled strip that
 is still slowing shows here); the mean number of particles in the region (the bed thickens as the
 flow slows at the same feed); and, for a walled run, V in bins of the distance (mm) from the nearer
-side wall, min(y, W - y), W the strip's width from the case (domain.hi_m[1]). A periodic run has no
-walls and gets no profile.
+side wall, min(y, W - y), W the strip's width from the case (domain.hi_m[1] - lo_m[1]). A periodic
+run has no walls and gets no profile. A variant's row gets its change against the control row of
+the same width, walls and window (table_lines). --json writes the rows; the report's Table 2.3
+section prints them from docs/report/sensitivity_check_walls.json.
 """
 import argparse, glob, json, os, sys
 import numpy as np
@@ -34,14 +37,14 @@ def profile(dist, speed, edges):
     return np.where(n > 0, s / np.maximum(n, 1.0), np.nan)
 
 
-def window_stats(snapshots, x0, x1, t0, width=None, edges=None):
+def window_stats(snapshots, x0, x1, t0, width=None, edges=None, t1=None):
     """From [(t s, position (n, 3) m, speed (n,) m/s)]: {"V_m_s", "V_first_half_m_s",
     "V_second_half_m_s", "n_in_roi", "snapshots", "profile_m_s" (or None)} over the snapshots with
-    t >= t0 whose region x in [x0, x1] (m, inclusive as run_series.roi_series) holds particles. The
+    t0 <= t (<= t1 when t1 is given) whose region x in [x0, x1] (m, inclusive as run_series.roi_series) holds particles. The
     profile is the mean over those snapshots of each one's profile() by distance from the walls."""
     V, N, P, T = [], [], [], []
     for t, pos, v in snapshots:
-        if t < t0 - 1e-9:
+        if t < t0 - 1e-9 or (t1 is not None and t > t1 + 1e-9):
             continue
         m = (pos[:, 0] >= x0) & (pos[:, 0] <= x1)
         if not m.any():
@@ -64,15 +67,15 @@ def window_stats(snapshots, x0, x1, t0, width=None, edges=None):
 
 
 def read_run(run_dir):
-    """(snapshots [(t s, position m, speed m/s)], width m or None if periodic in y, case name). A run
-    continued from its final state writes that state's time again as its first snapshot; a snapshot
-    at the time of an earlier one is skipped, so it is not counted twice."""
+    """(snapshots [(t s, position m, speed m/s)], strip width m, walled (bool), case name). A run
+    continued from its final state by a binary before ea0faeb wrote that state's time again as its
+    first snapshot; a snapshot at the time of an earlier one is skipped, so it is not counted twice."""
     import h5py, tomllib
     with open(os.path.join(run_dir, "case.toml"), "rb") as f:
         case = tomllib.load(f)
     dom = case.get("domain", {})
     walled = not (dom.get("periodic") or [False, False, False])[1]
-    width = float(dom["hi_m"][1]) - float(dom["lo_m"][1]) if walled else None
+    width = float(dom["hi_m"][1]) - float(dom["lo_m"][1])
     snaps = []
     for p in sorted(glob.glob(os.path.join(run_dir, "snapshots", "snap_*.h5"))):
         with h5py.File(p, "r") as h:
@@ -80,36 +83,62 @@ def read_run(run_dir):
             if snaps and abs(t - snaps[-1][0]) < 1e-9:
                 continue
             snaps.append((t, h["position"][()], np.linalg.norm(h["velocity"][()], axis=1)))
-    return snaps, width, case.get("run", {}).get("name", os.path.basename(os.path.normpath(run_dir)))
+    return snaps, width, walled, case.get("run", {}).get("name", os.path.basename(os.path.normpath(run_dir)))
+
+
+def table_lines(record):
+    """The record's rows (main()'s JSON: {"roi_mm", "wall_edges_mm", "rows": [...]}) as a Markdown
+    table. A variant's row gets its paired change, %, against the control row of the same width,
+    walls and window (the same seed is the caller's to ensure; the case names say the variant)."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from sensitivity_length import variant_of
+    rows = record["rows"]
+    key = lambda r: (r["width_mm"], r["walled"], r["from_s"])
+    ctrl = {key(r): r for r in rows if variant_of(r["case"]) == "control"}
+    e = record["wall_edges_mm"]
+    out = ["| case | width, mm | window, s | V, m/s | first / second half | particles in ROI | change vs control | V by distance from the wall (" +
+           " / ".join(f"{a:g}-{b:g}" for a, b in zip(e[:-1], e[1:])) + " mm), m/s |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        c = ctrl.get(key(r))
+        ch = "" if c is None or c is r else f"{100.0 * (r['V_m_s'] / c['V_m_s'] - 1.0):+.2f}%"
+        fh = "-" if r["V_first_half_m_s"] is None else f"{r['V_first_half_m_s']:.4f}"
+        pr = "-" if r["profile_m_s"] is None else " / ".join("-" if v is None or not np.isfinite(v) else f"{v:.3f}" for v in r["profile_m_s"])
+        out.append(f"| {r['case']} | {r['width_mm']:g}{'' if r['walled'] else ' (periodic)'} | "
+                   f"{r['snapshots'][0]:.2f}-{r['snapshots'][-1]:.2f} | {r['V_m_s']:.4f} | {fh} / {r['V_second_half_m_s']:.4f} | "
+                   f"{r['n_in_roi']:.0f} | {ch} | {pr} |")
+    return out
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("runs", nargs="+")
+    ap.add_argument("runs", nargs="+", help="run directories; one may be given twice with two windows")
     ap.add_argument("--roi-mm", nargs=2, type=float, default=[35.0, 65.0])
-    ap.add_argument("--from-s", type=float, default=0.09)
+    ap.add_argument("--from-s", nargs="+", type=float, default=[0.09], help="window start, s: one for every run, or one per run")
+    ap.add_argument("--to-s", nargs="+", type=float, help="window end, s (default: the run's end): one for every run, or one per run")
     ap.add_argument("--wall-edges-mm", nargs="+", type=float, default=[0.0, 0.5, 1.0, 2.0, 4.0])
+    ap.add_argument("--about", help="recorded: a note on the runs (their build)")
     ap.add_argument("--json")
     a = ap.parse_args()
+    for opt, v in (("--from-s", a.from_s), ("--to-s", a.to_s or [None])):
+        if len(v) not in (1, len(a.runs)):
+            sys.exit(f"wall_check.py: {opt}: give one time for every run or one per run ({len(a.runs)}), not {len(v)}")
     x0, x1 = a.roi_mm[0] * 1e-3, a.roi_mm[1] * 1e-3
     edges = [e * 1e-3 for e in a.wall_edges_mm]
-    out = {"roi_mm": a.roi_mm, "from_s": a.from_s, "wall_edges_mm": a.wall_edges_mm, "runs": {}}
-    print(f"V in x in [{a.roi_mm[0]:g}, {a.roi_mm[1]:g}] mm from t = {a.from_s:g} s; profile by distance from the nearer "
-          f"wall, bins {a.wall_edges_mm} mm")
-    print("| run | width, mm | V, m/s | first half | second half | particles in ROI | window, s | V by wall distance, m/s |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for r in a.runs:
-        snaps, width, name = read_run(r)
-        st = window_stats(snaps, x0, x1, a.from_s, width, edges if width else None)
+    out = {"roi_mm": a.roi_mm, "wall_edges_mm": a.wall_edges_mm, "rows": []}
+    if a.about:
+        out["_about"] = a.about
+    for k, r in enumerate(a.runs):
+        t0 = a.from_s[k if len(a.from_s) > 1 else 0]
+        t1 = (a.to_s or [None])[k if a.to_s and len(a.to_s) > 1 else 0]
+        snaps, width, walled, name = read_run(r)
+        st = window_stats(snaps, x0, x1, t0, width if walled else None, edges if walled else None, t1)
         if st is None:
-            sys.exit(f"wall_check.py: {r}: no snapshot at t >= {a.from_s} s with particles in the region")
-        st.update(width_mm=width * 1e3 if width else None, case=name)
-        out["runs"][r] = st
-        fh = "" if st["V_first_half_m_s"] is None else f"{st['V_first_half_m_s']:.4f}"
-        pr = "" if st["profile_m_s"] is None else ", ".join("-" if not np.isfinite(v) else f"{v:.3f}" for v in st["profile_m_s"])
-        print(f"| {name} ({os.path.basename(os.path.normpath(r))}) | {'periodic 4' if width is None else format(width * 1e3, 'g')} | "
-              f"{st['V_m_s']:.4f} | {fh} | {st['V_second_half_m_s']:.4f} | {st['n_in_roi']:.0f} | "
-              f"{st['snapshots'][0]:.2f}-{st['snapshots'][-1]:.2f} | {pr} |")
+            sys.exit(f"wall_check.py: {r}: no snapshot at t >= {t0} s with particles in the region")
+        st.update(run=r, case=name, width_mm=round(width * 1e3, 6), walled=walled, from_s=t0)
+        out["rows"].append(st)
+    print(f"V in x in [{a.roi_mm[0]:g}, {a.roi_mm[1]:g}] mm; profile by distance from the nearer wall")
+    print("\n".join(table_lines(out)))
     if a.json:
         json.dump(out, open(a.json, "w"), indent=1)
 

@@ -344,6 +344,23 @@ check("window_stats: V = mean of the snapshot means (3 and 2), halves, count and
       ws is not None and np.isclose(ws["V_m_s"], 2.5) and np.isclose(ws["V_first_half_m_s"], 3.0)
       and np.isclose(ws["V_second_half_m_s"], 2.0) and np.isclose(ws["n_in_roi"], 2.0) and ws["snapshots"] == [0.1, 0.2]
       and np.allclose(ws["profile_m_s"], [(2.0 + 2.0) / 2, 5.0]))
+check("window_stats: t1 ends the window", wc.window_stats(wsnaps, 0.035, 0.065, 0.09, t1=0.15)["snapshots"] == [0.1])
+# table_lines: a variant's row gets its change against the control row of the same width, walls and
+# window (not against the periodic control, nor the control's other window).
+row = lambda case, w, walled, t0, V: {"case": case, "width_mm": w, "walled": walled, "from_s": t0, "V_m_s": V, "snapshots": [t0, 0.32],
+                                      "V_first_half_m_s": V, "V_second_half_m_s": V, "n_in_roi": 10.0,
+                                      "profile_m_s": [V, None] if walled else None}
+tl = wc.table_lines({"roi_mm": [35, 65], "wall_edges_mm": [0, 0.5, 4], "rows": [
+    row("sensitivity_quick_control", 4, False, 0.09, 1.0), row("sensitivity_check_walls_W8_control", 8, True, 0.09, 0.8),
+    row("sensitivity_check_walls_W8_control", 8, True, 0.27, 0.5), row("sensitivity_check_walls_W8_d_plus20", 8, True, 0.27, 0.45)]})
+check("table_lines: the variant's change against its own width's and window's control; the profile's bins",
+      tl[-1].startswith("| sensitivity_check_walls_W8_d_plus20 | 8 | 0.27-0.32 | 0.4500 | 0.4500 / 0.4500 | 10 | -10.00% | 0.450 / - |")
+      and "| sensitivity_quick_control | 4 (periodic) | 0.09-0.32 | 1.0000 |" in tl[2] and "| - |" in tl[2]
+      and "(0-0.5 / 0.5-4 mm)" in tl[0] and all("%" not in l for l in tl[2:5]))
+wl = sr.walls_lines({"roi_mm": [35, 65], "wall_edges_mm": [0, 0.5, 4], "_about": "b1", "rows": [row("sensitivity_quick_control", 4, False, 0.09, 1.0)]})
+check("walls_lines: the heading with the ROI and the note, then table_lines' table; nothing without rows",
+      any("**Between side walls**" in l and "[35, 65] mm; one seed; b1):" in l for l in wl) and tl[0] in wl
+      and sr.walls_lines(None) == [] and sr.walls_lines({"rows": []}) == [])
 check("window_stats: no profile for a periodic run, None for an empty window",
       wc.window_stats(wsnaps, 0.035, 0.065, 0.09)["profile_m_s"] is None and wc.window_stats(wsnaps, 0.035, 0.065, 0.5) is None)
 
