@@ -173,7 +173,8 @@ def walls_lines(record):
 def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None, walls=None):
     """The section's lines after its heading, from the record REC (record() or load_record()), the
     runs' directory as shown, the ROI (m) and window start (s), the L140 and E100 check records (or
-    None), the figure's file name (or None) and the longer-plane checks' records (a list, or None)."""
+    None), the figure's file name (or None), the longer-plane checks' records (a list, or None) and
+    the side-wall check's record (or None)."""
     ctrl = rec.get("control", {}).get("per_seed_V_m_s", {})
     lines = [f"Runs: `{runs_label}` (cases/sensitivity/quick_*.toml, seeds " +
              ", ".join(str(k) for k in sorted(ctrl)) + "). Observable: mean speed of the particles with centres in "
