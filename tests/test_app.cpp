@@ -5,6 +5,7 @@
 #include "io/hdf5_io.hpp"
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -295,9 +296,13 @@ TEST_CASE("restart from a checkpoint equals the uninterrupted run bit for bit", 
   CHECK(sc == sa);
   auto snapshot_times = [&](const char* run) {
     std::vector<double> t;
-    for (int k = 0; fs::exists(base / run / "snapshots" / ("snap_00000" + std::to_string(k) + ".h5")); ++k)
-      t.push_back(io::H5File::open_read((base / run / "snapshots" / ("snap_00000" + std::to_string(k) + ".h5")).string())
-                      .read_attr_double("time_s"));
+    for (int k = 0;; ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "snap_%06d.h5", k);
+      const fs::path snap = base / run / "snapshots" / name;
+      if (!fs::exists(snap)) break;
+      t.push_back(io::H5File::open_read(snap.string()).read_attr_double("time_s"));
+    }
     return t;
   };
   const auto snap_a = snapshot_times("a"), snap_c = snapshot_times("c");

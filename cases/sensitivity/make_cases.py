@@ -6,8 +6,8 @@ The thesis gives no wall properties, no rolling friction ("aside from the coeffi
 friction") and no inlet geometry for this study. Assumptions, listed in docs/cases/sensitivity.md:
 particle-wall properties equal the particle-particle set; no rolling friction; the inlet stream is
 a 20 mm long box across the width, topped up every 10 ms to the volume fraction that carries
-1.20 kg/s at 1 m/s; the full case's side walls carry the particle-wall set (mu_s included). Observable: mean velocity magnitude in the
-region of interest x in [200, 300] mm once steady.
+1.20 kg/s at 1 m/s; the full case's side walls carry the particle-wall set (mu_s included).
+Observable: mean velocity magnitude in the region of interest x in [200, 300] mm once steady.
 full: the whole 80 mm width, real E, region of interest x in [200, 300] mm.
 quick (session 8): a 4 mm periodic strip of the width, E / 1000, the first 70 mm of the plane,
 region of interest x in [35, 65] mm, 0.16 s (steady from about 0.09 s); one time step (1.25 us,
