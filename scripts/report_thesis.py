@@ -76,8 +76,7 @@ if sens:
     # The longer-plane checks (docs/cases/sensitivity.md, sessions 32-33), written by scripts/sensitivity_length.py.
     l320 = sensitivity_report.load_length_checks(OUT)
     # The side-wall check (docs/cases/sensitivity.md, session 33), written by scripts/wall_check.py --json.
-    chk_W = os.path.join(OUT, sensitivity_report.WALLS_CHECK)
-    walls = json.load(open(chk_W)) if os.path.exists(chk_W) else None
+    walls = sensitivity_report.load_walls_check(OUT)
     rec[sensitivity_report.SECTION_KEY] = {"runs": args.sensitivity, "roi_m": args.roi, "from_s": args.t0,
                                            "figure": "table2_3_sensitivity_quick.png" if has_fig else None}
     lines += sensitivity_report.section_lines(rec, args.sensitivity, args.roi[0], args.roi[1], args.t0, l140, e100,

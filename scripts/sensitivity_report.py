@@ -157,6 +157,12 @@ def length_lines(checks, rec=None):
 WALLS_CHECK = "sensitivity_check_walls.json"  # the side-wall check's record (scripts/wall_check.py --json), beside the report
 
 
+def load_walls_check(out_dir):
+    """The side-wall check's record in OUT_DIR (WALLS_CHECK), or None."""
+    p = os.path.join(out_dir, WALLS_CHECK)
+    return json.load(open(p)) if os.path.exists(p) else None
+
+
 def walls_lines(record):
     """The side-wall check (docs/cases/sensitivity.md, session 33) from its record, as
     scripts/wall_check.py --json writes it: the quick ROI's V on walled and periodic strips, with each

@@ -47,12 +47,12 @@ if not meta:
     sys.exit(f"update_sensitivity_section.py: {args.json}: no '{sr.SECTION_KEY}' entry (runs, roi_m, from_s); "
              "rebuild it with --runs DIR or scripts/report_thesis.py --sensitivity DIR")
 checks = {}
-for k, name in (("L140", "sensitivity_check_L140.json"), ("E100", "sensitivity_check_E100.json"), ("walls", sr.WALLS_CHECK)):
-    p = os.path.join(out_dir, name)
+for k in ("L140", "E100"):
+    p = os.path.join(out_dir, f"sensitivity_check_{k}.json")
     checks[k] = json.load(open(p)) if os.path.exists(p) else None
 section = [SECTION_TITLE, ""] + sr.section_lines(rec, meta["runs"], meta["roi_m"][0], meta["roi_m"][1], meta["from_s"],
                                                  checks["L140"], checks["E100"], meta.get("figure"),
-                                                 sr.load_length_checks(out_dir), checks["walls"])
+                                                 sr.load_length_checks(out_dir), sr.load_walls_check(out_dir))
 ok, msg = rewrite_heading_section(args.report, SECTION_TITLE, section, "Table 2.3", args.check)
 print(msg)
 sys.exit(0 if ok else 1)

@@ -19,6 +19,8 @@ section prints them from docs/report/sensitivity_check_walls.json.
 """
 import argparse, glob, json, os, sys
 import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sensitivity_length import variant_of, window_profile  # noqa: E402
 
 
 def wall_distance(y, width):
@@ -27,21 +29,12 @@ def wall_distance(y, width):
     return np.minimum(y, width - y)
 
 
-def profile(dist, speed, edges):
-    """Mean speed (m/s) per bin [edges[i], edges[i+1]) (m) of distance, nan where a bin is empty."""
-    dist, speed = np.asarray(dist, float), np.asarray(speed, float)
-    idx = np.searchsorted(np.asarray(edges, float), dist, side="right") - 1
-    ok = (idx >= 0) & (idx < len(edges) - 1)
-    n = np.bincount(idx[ok], minlength=len(edges) - 1).astype(float)
-    s = np.bincount(idx[ok], weights=speed[ok], minlength=len(edges) - 1)
-    return np.where(n > 0, s / np.maximum(n, 1.0), np.nan)
-
-
 def window_stats(snapshots, x0, x1, t0, width=None, edges=None, t1=None):
     """From [(t s, position (n, 3) m, speed (n,) m/s)]: {"V_m_s", "V_first_half_m_s",
     "V_second_half_m_s", "n_in_roi", "snapshots", "profile_m_s" (or None)} over the snapshots with
-    t0 <= t (<= t1 when t1 is given) whose region x in [x0, x1] (m, inclusive as run_series.roi_series) holds particles. The
-    profile is the mean over those snapshots of each one's profile() by distance from the walls."""
+    t0 <= t (<= t1 when t1 is given) whose region x in [x0, x1] (m, inclusive as run_series.roi_series)
+    holds particles. The profile is sensitivity_length.window_profile over those snapshots with the
+    distance from the nearer wall in place of x: a mean of each snapshot's bin means, bins EDGES (m)."""
     V, N, P, T = [], [], [], []
     for t, pos, v in snapshots:
         if t < t0 - 1e-9 or (t1 is not None and t > t1 + 1e-9):
@@ -53,14 +46,11 @@ def window_stats(snapshots, x0, x1, t0, width=None, edges=None, t1=None):
         N.append(int(m.sum()))
         T.append(t)
         if width is not None and edges is not None:
-            P.append(profile(wall_distance(pos[m, 1], width), v[m], edges))
+            P.append((t, wall_distance(pos[m, 1], width), v[m]))
     if not V:
         return None
     h = len(V) // 2
-    import warnings
-    with warnings.catch_warnings():  # a distance bin empty in every snapshot stays nan
-        warnings.simplefilter("ignore", RuntimeWarning)
-        prof = np.nanmean(np.array(P), axis=0).tolist() if P else None
+    prof = window_profile(P, edges, -np.inf)[0].tolist() if P else None
     return {"V_m_s": float(np.mean(V)), "V_first_half_m_s": float(np.mean(V[:h])) if h else None,
             "V_second_half_m_s": float(np.mean(V[h:])), "n_in_roi": float(np.mean(N)), "snapshots": T,
             "profile_m_s": prof}
@@ -90,8 +80,6 @@ def table_lines(record):
     """The record's rows (main()'s JSON: {"roi_mm", "wall_edges_mm", "rows": [...]}) as a Markdown
     table. A variant's row gets its paired change, %, against the control row of the same width,
     walls and window (the same seed is the caller's to ensure; the case names say the variant)."""
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from sensitivity_length import variant_of
     rows = record["rows"]
     key = lambda r: (r["width_mm"], r["walled"], r["from_s"])
     ctrl = {key(r): r for r in rows if variant_of(r["case"]) == "control"}
