@@ -431,6 +431,9 @@ Case load_case_text(const std::string& text, const std::string& name, const std:
     in.region.phi = s.num_req("phi", 0, 0.64, true);
     in.region.velocity = v3(s.vec("velocity_m_s", 3, {0, 0, 0}));
     in.region.period = s.num("period_s", 0, 0, 1e6);
+    in.region.mass_rate = s.num("mass_rate_kg_s", 0, 0, 1e6);
+    if (in.region.mass_rate > 0 && !(in.region.period > 0))
+      throw CaseError(s.where("mass_rate_kg_s") + ": a mass rate needs period_s > 0 (the mass is inserted once per period)");
     in.region.t_start = s.num("start_s", 0, 0, 1e6);
     in.region.t_end = s.num("end_s", INFINITY, 0, INFINITY);
     in.region.all_in = s.flag("all_in", false);
@@ -572,7 +575,10 @@ double estimate_particles(const Case& c) {
   for (auto& in : c.inserts) {
     const Vec3 L = in.region.hi - in.region.lo;
     const double dv = in.dist.mean_volume_diameter();
-    n += in.region.phi * L.x * L.y * L.z / (M_PI / 6 * dv * dv * dv);
+    double solid = in.region.phi * L.x * L.y * L.z;
+    // A mass-rate inlet's first insertion is one period's mass, up to the phi cap.
+    if (in.region.mass_rate > 0) solid = std::min(solid, in.region.mass_rate * in.region.period / in.region.density);
+    n += solid / (M_PI / 6 * dv * dv * dv);
   }
   return n;
 }

@@ -512,6 +512,9 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
   s["mass_in_kg"] = min;
   s["rebuilds"] = double(sys_->rebuilds);
   if (opt_.check_contacts_every > 0) s["contact_checks_passed"] = double(contact_checks_);
+  // A mass-rate inlet that could not deliver its rate (the box at its phi cap) says by how much.
+  for (auto& q : inserts_)
+    if (q->region.mass_rate > 0) s["insert_" + q->region.name + "_mass_behind_kg"] = q->mass_behind_kg();
   s["kinetic_energy_J"] = sys_->kinetic_energy();
   if (!sys_->outlet_events.empty()) {
     // Steady mass flow, Eq. 3.11 and Tables 3.9-3.10, scaled to the measured domain.
@@ -526,7 +529,7 @@ void Simulation::write_outputs(bool final_state, const std::string& status) {
   js << "{\n  \"status\": \"" << status << "\",\n  \"case\": \"" << json_escape(case_.run.name) << "\",\n";
   js << "  \"observables\": {";
   bool first = true;
-  for (auto& [k, v] : s) { js << (first ? "\n" : ",\n") << "    \"" << k << "\": " << num(v); first = false; }
+  for (auto& [k, v] : s) { js << (first ? "\n" : ",\n") << "    \"" << json_escape(k) << "\": " << num(v); first = false; }
   js << "\n  },\n  \"timing_s\": {\"neighbor\": " << num(sys_->timers.neighbor) << ", \"force\": " << num(sys_->timers.force)
      << ", \"integrate\": " << num(sys_->timers.integrate) << ", \"thermal\": " << num(module ? module->seconds() : 0.0)
      << ", \"output\": " << num(output_seconds_) << ", \"total\": " << num(wall_elapsed_) << "},\n";

@@ -94,7 +94,7 @@ struct LocalGrid {
 }  // namespace
 
 PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const DemSystem* sys, std::mt19937_64& rng,
-                       double tol, int max_iter) {
+                       double tol, int max_iter, double add_volume) {
   PackResult res;
   // A region spanning a whole periodic direction of the system is packed periodically in it.
   bool wrap[3] = {false, false, false};
@@ -188,7 +188,7 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
     }
     return worst_w;
   };
-  const double target = reg.phi * V;
+  const double target = add_volume >= 0 ? std::min(solid + add_volume, reg.phi * V) : reg.phi * V;
   std::vector<double> rad;
   while (solid < target) {
     const double d = sizes.draw(rng);
@@ -373,9 +373,10 @@ PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const Dem
   return res;
 }
 
-size_t insert_region(DemSystem& sys, const InsertionRegion& reg, SizeSampler& sizes, std::mt19937_64& rng) {
+size_t insert_region(DemSystem& sys, const InsertionRegion& reg, SizeSampler& sizes, std::mt19937_64& rng,
+                     double add_volume) {
   // A top-up gives up early and keeps what fits (see pack_region); a one-off fill tries hard.
-  PackResult pr = pack_region(reg, sizes, &sys, rng, 2e-3, reg.period > 0 ? 300 : 4000);
+  PackResult pr = pack_region(reg, sizes, &sys, rng, 2e-3, reg.period > 0 ? 300 : 4000, add_volume);
   for (size_t i = 0; i < pr.pos.size(); ++i) {
     const double r = 0.5 * pr.diameter[i];
     const double m = reg.density * 4.0 / 3.0 * M_PI * r * r * r;
@@ -389,10 +390,26 @@ void InsertionSchedule::operator()(DemSystem& sys) {
   // Insert when the clock passes the next insertion time (half a step of tolerance).
   if (sys.time + 0.5 * sys.settings.dt < next_time || next_time > region.t_end) return;
   const size_t before = sys.p.n_local;
-  const size_t k = insert_region(sys, region, sampler, rng);
+  // Mass-rate mode: the insertion at next_time owes rate x (next_time - t_start + period) in all.
+  // Asking for the whole debt (not one period's share) keeps the cumulative error within half a
+  // particle instead of letting the per-period rounding add up, and carries what a crowded box
+  // could not take into the next period.
+  double add_volume = -1;
+  if (region.mass_rate > 0) {
+    const double owed = region.mass_rate * (next_time - region.t_start + region.period);
+    add_volume = std::max(0.0, owed - inserted_mass) / region.density;
+  }
+  const size_t k = insert_region(sys, region, sampler, rng, add_volume);
   inserted += k;
   for (size_t i = before; i < sys.p.n_local; ++i) inserted_mass += sys.p.mass[i];
   next_time = region.period > 0 ? next_time + region.period : INFINITY;
+}
+
+double InsertionSchedule::mass_owed_kg() const {
+  if (region.mass_rate <= 0 || next_time < 0) return 0;
+  // next_time is one period past the last insertion (it stops there once t_end has passed), and
+  // that insertion owed up to next_time; before the first one, next_time = t_start owes nothing.
+  return region.mass_rate * std::max(0.0, next_time - region.t_start);
 }
 
 }  // namespace gransol::dem

@@ -47,6 +47,12 @@ struct InsertionRegion {
   double phi = 0.5;       // target solid volume fraction (volume of particles whose centres lie in the box)
   Vec3 velocity{0, 0, 0}; // m/s, initial velocity
   double period = 0;      // s; 0 = insert once at t_start
+  // kg/s. 0: each insertion tops the box up to phi (a reservoir: the flow through it sets the
+  // feed). > 0: each period inserts the mass the rate has owed since t_start, as LIGGGHTS's
+  // fix insert/rate/region with massrate (the thesis's "continuous stream" of 1.20 kg/s, section
+  // 2.3.3); phi is then the cap on the box's solid fraction, and mass the box cannot take at the
+  // cap is carried to the next period (InsertionSchedule::mass_behind_kg says how much).
+  double mass_rate = 0;
   double t_start = 0, t_end = INFINITY;  // s
   int material = 0;
   double density = 3270;  // kg/m3
@@ -69,11 +75,13 @@ struct PackResult {
 // push-apart sweeps (new-new pairs move half each, new-existing pairs move the new one only),
 // keeping centres in the box. Random sequential addition stalls near phi = 0.38; this reaches 0.6.
 // Throws std::runtime_error naming the region if overlaps cannot be relaxed below `tol` (of radius).
+// add_volume >= 0 (m^3) asks for that much new solid instead, never above phi V in all.
 PackResult pack_region(const InsertionRegion& reg, SizeSampler& sizes, const DemSystem* sys, std::mt19937_64& rng,
-                       double tol = 2e-3, int max_iter = 4000);
+                       double tol = 2e-3, int max_iter = 4000, double add_volume = -1);
 
 // Inserts a packed region into the system; returns the number of particles added.
-size_t insert_region(DemSystem& sys, const InsertionRegion& reg, SizeSampler& sizes, std::mt19937_64& rng);
+size_t insert_region(DemSystem& sys, const InsertionRegion& reg, SizeSampler& sizes, std::mt19937_64& rng,
+                     double add_volume = -1);
 
 // Schedules an insertion region on the system (once, or topped up every `period`).
 class InsertionSchedule {
@@ -87,6 +95,11 @@ public:
   double next_time = -1;
   size_t inserted = 0;
   double inserted_mass = 0;  // kg
+  // Mass-rate mode: the mass owed by the insertions done so far (rate x periods elapsed, counting
+  // the one at t_start), kg; mass_behind_kg() = owed - inserted, within half a particle of 0 while
+  // the box takes what it is asked for.
+  double mass_owed_kg() const;
+  double mass_behind_kg() const { return mass_owed_kg() - inserted_mass; }
 };
 
 }  // namespace gransol::dem

@@ -567,6 +567,8 @@ TEST_CASE("bad case input is refused naming key, file and line", "[bad-input]") 
   CHECK_THAT(error_of(with("skin_m = 1e-4", "skinn_m = 1e-4")), Contains("bad.toml:13") && Contains("did you mean 'skin_m'"));
   CHECK_THAT(error_of(with("rolling = \"cdt\"", "rolling = \"cdtt\"")), Contains("contact.rolling") && Contains("did you mean 'cdt'"));
   CHECK_THAT(error_of(with("phi = 0.5", "phi = 0.7")), Contains("insert[0].phi") && Contains("outside"));
+  CHECK_THAT(error_of(with("phi = 0.5", "phi = 0.5\nmass_rate_kg_s = 0.01")), Contains("insert[0].mass_rate_kg_s") && Contains("period_s"));
+  CHECK_THAT(error_of(with("phi = 0.5", "phi = 0.5\nmass_rate_kg_s = -0.01\nperiod_s = 0.01")), Contains("insert[0].mass_rate_kg_s"));
   CHECK_THAT(error_of(with("dt_s = 5e-7", "dt_s = 5e-6")), Contains("run.dt_s") && Contains("Rayleigh"));
   CHECK_THAT(error_of(with("dt_s = 5e-7", "dt_s = -5e-7")), Contains("run.dt_s"));
   CHECK_THAT(error_of(with("material = \"carbobead_cp\"", "material = \"bauxite\"")), Contains("insert[0].material") && Contains("unknown material"));

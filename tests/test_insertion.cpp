@@ -112,6 +112,68 @@ TEST_CASE("top-up insertion adds particles only where the region is below phi", 
   CHECK(n2 <= 1);
 }
 
+// The thesis's inlet (section 2.3.3): a continuous stream of 1.20 kg/s, i.e. LIGGGHTS's
+// insert/rate/region. Over k periods the schedule must have delivered rate x k x period to within
+// half a particle: it asks each time for the whole debt, so rounding cannot pile up, and the count
+// of particles follows the size (600 um spheres: (5/6)^3 as many as 500 um for the same mass).
+TEST_CASE("a mass-rate inlet delivers rate x time to within half a particle, whatever the size", "[insertion]") {
+  Mat m;
+  for (double d : {500e-6, 600e-6}) {
+    DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
+    InsertionRegion reg = region_of(m, "stream", 0.5, {0, 0, 0}, {0.004, 0.004, 0.010});
+    reg.density = m.rho;
+    reg.period = 0.005;
+    reg.mass_rate = 0.006;  // kg/s: 3e-5 kg a period, 5 periods well under the box's cap (2.6e-4 kg)
+    SizeDistribution mono;
+    mono.diameters = {d};
+    InsertionSchedule q(reg, mono, 7);
+    const double mp = m.rho * M_PI / 6 * d * d * d;
+    for (int k = 1; k <= 5; ++k) {
+      sys.time = (k - 1) * reg.period;
+      q(sys);
+      INFO("d = " << d * 1e6 << " um, period " << k << ": inserted " << q.inserted_mass << " kg, owed " << q.mass_owed_kg());
+      CHECK(q.mass_owed_kg() == Approx(reg.mass_rate * k * reg.period).epsilon(1e-12));
+      CHECK(std::fabs(q.mass_behind_kg()) <= 0.5 * mp * (1 + 1e-9));
+      CHECK(q.inserted == sys.p.n_local);
+      q(sys);  // same time again: nothing is due
+      CHECK(q.inserted == sys.p.n_local);
+    }
+    const double n_expected = reg.mass_rate * 5 * reg.period / mp;
+    CHECK(std::fabs(double(sys.p.n_local) - n_expected) <= 0.5 + 1e-9);
+  }
+}
+
+// A box too small for the rate fills to its phi cap and owes the rest; once the flow has carried
+// its particles away, the next period takes the backlog (up to the cap again).
+TEST_CASE("a mass-rate inlet at its phi cap carries the mass it could not insert", "[insertion]") {
+  Mat m;
+  DemSystem sys = make_system(m, RollingModel::CDT, 1e-6);
+  InsertionRegion reg = region_of(m, "crowded", 0.4, {0, 0, 0}, {0.004, 0.004, 0.004});
+  reg.density = m.rho;
+  reg.period = 0.01;
+  reg.mass_rate = 0.02;  // 2e-4 kg a period against a cap of 0.4 x 64 mm^3 x rho
+  SizeDistribution mono;
+  mono.diameters = {500e-6};
+  InsertionSchedule q(reg, mono, 3);
+  const double cap = reg.phi * 6.4e-8 * m.rho, mp = m.rho * M_PI / 6 * 125e-12;
+  REQUIRE(cap < 0.5 * reg.mass_rate * reg.period);
+  q(sys);
+  INFO("cap " << cap << " kg, inserted " << q.inserted_mass << " kg, behind " << q.mass_behind_kg() << " kg");
+  CHECK(std::fabs(q.inserted_mass - cap) <= mp);
+  CHECK(q.mass_behind_kg() == Approx(reg.mass_rate * reg.period - q.inserted_mass).epsilon(1e-12));
+  sys.time = reg.period;  // the box is still full: nothing fits, the debt grows by a period
+  const double before = q.inserted_mass;
+  q(sys);
+  CHECK(q.inserted_mass - before <= mp);
+  CHECK(q.mass_behind_kg() > 1.9 * reg.mass_rate * reg.period - 2 * cap);
+  for (size_t i = 0; i < sys.p.n_local; ++i) sys.p.pos[i].z += 0.01;  // carried away by the flow
+  sys.time = 2 * reg.period;
+  const double before2 = q.inserted_mass;
+  q(sys);
+  CHECK(std::fabs(q.inserted_mass - before2 - cap) <= mp);  // the box refilled to its cap
+  CHECK(q.mass_behind_kg() == Approx(3 * reg.mass_rate * reg.period - q.inserted_mass).epsilon(1e-12));
+}
+
 TEST_CASE("insertion keeps spheres out of the walls next to the region", "[insertion]") {
   // A region whose faces lie 0.1 mm from a floor (z = 0) and a side wall (y = 0), filled from a
   // mix whose largest spheres have r = 305 um: a centre placed by the region alone could sit

@@ -18,6 +18,13 @@ deleting each one at the next step rebuilt the lists every few steps (75% of the
 check_walls_W<w>_<variant> (session 33): the quick case on a strip w mm wide bounded by two side
 walls with the particle-wall set instead of periodic in y, to measure how far side-wall friction
 slows the flow and whether it turns d_p's sign (docs/cases/sensitivity.md "Session 33").
+check_inlet_<inlet>_<variant> (session 34): the quick case with another inlet, the thesis's being
+"a continuous stream above the incline" at "an initial mass flow rate of 1.20 kg/s" (section 2.3.3)
+with no geometry or speed: "rate" is the quick box fed at the fixed mass rate (1.20 kg/s scaled to
+the strip's width, as LIGGGHTS's insert/rate/region) instead of topped up to phi; "drop" feeds that
+rate from a box 1.5-9.5 mm above the plane whose particles fall onto it at 1 m/s with no speed
+along the slope, run for 0.24 s since that flow starts from rest (docs/cases/sensitivity.md
+"Session 34").
 """
 import os
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -27,9 +34,10 @@ VARIANTS = [("control", {})] + [
 ]
 
 
-def write(fid, name, over, wall_width=None):
+def write(fid, name, over, wall_width=None, inlet="box"):
     """wall_width (m): None for the study's own cases; otherwise a quick case walled at 0 and
-    wall_width in y, written as check_walls_W<mm>_<name>.toml."""
+    wall_width in y, written as check_walls_W<mm>_<name>.toml. inlet: "box" (the study's own),
+    or "rate" / "drop" for a quick case written as check_inlet_<inlet>_<name>.toml."""
     p = dict(CONTROL, **over)
     quick = fid != "full"
     walled = (not quick) or wall_width is not None
@@ -44,8 +52,12 @@ def write(fid, name, over, wall_width=None):
     phi = 0.524
     stem = f"check_walls_W{round(width * 1e3)}_{name}" if wall_width is not None else f"{fid}_{name}"
     what = f"quick with side walls {width * 1e3:g} mm apart" if wall_width is not None else fid
+    if inlet != "box":
+        stem, what = f"check_inlet_{inlet}_{name}", f"quick with the '{inlet}' inlet"
+    # Table 2.3's 1.20 kg/s over the 80 mm width, scaled to this strip's (kg/s).
+    mass_rate = 1.20 * width / 0.080
     L = [f"# Table 2.3 sensitivity study, {what}: {name}. Written by make_cases.py.",
-         "[run]", f'name = "sensitivity_{stem}"', f"duration_s = {0.16 if quick else 3.0}",
+         "[run]", f'name = "sensitivity_{stem}"', f"duration_s = {(0.24 if inlet == 'drop' else 0.16) if quick else 3.0}",
          f"dt_s = {1.25e-6 if quick else 2e-8}", "seed = 1",
          "[output]", "timeseries_interval_s = 0.01", f"snapshot_interval_s = {0.01 if quick else 0.05}",
          "[materials]", f"E_scale = {Es}",
@@ -62,8 +74,23 @@ def write(fid, name, over, wall_width=None):
     if walled:
         L += ["[[wall]]", 'name = "side_left"', 'type = "plane"', 'material = "sens_wall"', "origin_m = [0.0, 0.0, 0.0]", "normal = [0.0, 1.0, 0.0]",
               "[[wall]]", 'name = "side_right"', 'type = "plane"', 'material = "sens_wall"', f"origin_m = [0.0, {width}, 0.0]", "normal = [0.0, -1.0, 0.0]"]
-    L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
-          f"phi = {phi:.4f}", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01", 'material = "sens_particle"', f"diameter_m = {p['d']:.6g}",
+    if inlet == "box":
+        L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
+              f"phi = {phi:.4f}", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01"]
+    elif inlet == "rate":
+        # The same box and speed, fed the fixed rate; phi = 0.6 is only the cap (never reached
+        # while the flow carries the feed away: the summary's insert_inlet_stream_mass_behind_kg).
+        L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
+              "phi = 0.6", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01", f"mass_rate_kg_s = {mass_rate:.6g}"]
+    elif inlet == "drop":
+        # A stream falling onto the plane at 1 m/s (normal to it), at rest along the slope, 1.5-9.5
+        # mm above it. At 1 m/s a particle crosses the 8 mm box in about 8 ms, so the stream holds
+        # phi of about 0.23 there; every 2 ms adds 0.06 of it (phi = 0.6 is the cap).
+        L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0015]", f"hi_m = [0.021, {width}, 0.0095]",
+              "phi = 0.6", "velocity_m_s = [0.0, 0.0, -1.0]", "period_s = 0.002", f"mass_rate_kg_s = {mass_rate:.6g}"]
+    else:
+        raise ValueError(f"unknown inlet {inlet!r}")
+    L += ['material = "sens_particle"', f"diameter_m = {p['d']:.6g}",
           "[[outlet]]", f"origin_m = [{length}, 0.0, 0.0]", "normal = [1.0, 0.0, 0.0]"]
     with open(os.path.join(HERE, f"{stem}.toml"), "w") as f:
         f.write("\n".join(L) + "\n")
@@ -78,3 +105,9 @@ for w, names in ((0.008, ("control", "mu_s_minus20", "d_plus20")), (0.016, ("con
     for name, over in VARIANTS:
         if name in names:
             write("quick", name, over, wall_width=w)
+# The inlet check (session 34): the fixed-rate box and the falling stream, for the control and the
+# variants whose Table 2.3 changes the quick strip misses most (mu_s -20%, d_p 600 and 400 um).
+for inlet in ("rate", "drop"):
+    for name, over in VARIANTS:
+        if name in ("control", "mu_s_minus20", "d_plus20", "d_minus20"):
+            write("quick", name, over, inlet=inlet)
