@@ -384,6 +384,30 @@ check("length_lines: each record's largest |binned change| with its bin",
       any("mu_s_plus20 -4.00% in x in [100, 200] mm (of 3 bins); d_plus20 -0.70% in x in [200, 300] mm" in l for l in ll))
 check("length_lines: nothing without regions", sr.length_lines([{"from_s": 0.3, "to_s": 0.4}]) == [] and sr.length_lines(None) == [])
 
+# inlet_check (the inlet check): the inlet and variant from the case names; a window's rate from the
+# rows nearest its ends only; the change paired by seed against the same inlet's control (a seed
+# without a control run, and another inlet's control, left out); the feed's mean over seeds.
+import inlet_check as ic
+check("inlet_and_variant: box from the quick case, rate/drop from the check cases, None otherwise",
+      [ic.inlet_and_variant(c) for c in ("sensitivity_quick_d_plus20", "sensitivity_check_inlet_drop_mu_s_minus20",
+                                          "sensitivity_check_inlet_rate_control", "sensitivity_check_walls_W8_control")]
+      == [("box", "d_plus20"), ("drop", "mu_s_minus20"), ("rate", "control"), None])
+check("window_rate: (m(t1) - m(t0)) / (t1 - t0) over the rows in the window; None for one row",
+      np.isclose(ic.window_rate([0.0, 0.1, 0.2, 0.3], [0.0, 5.0, 6.0, 8.0], 0.1, 0.3), 15.0)
+      and ic.window_rate([0.0, 0.1], [0.0, 1.0], 0.05, 0.1) is None)
+irow = lambda inlet, v, seed, V, feed: {"inlet": inlet, "variant": v, "seed": seed, "V_m_s": V, "feed_kg_s": feed, "n_in_roi": 100.0}
+isum = ic.summarise([irow("drop", "control", 1, 1.0, 1.2), irow("drop", "control", 2, 0.8, 1.0), irow("box", "control", 3, 5.0, 1.2),
+                     irow("drop", "d_plus20", 1, 1.05, 1.2), irow("drop", "d_plus20", 2, 0.76, 1.2), irow("drop", "d_plus20", 3, 9.0, 1.2)])
+ch = isum["drop"]["d_plus20"]["change_pct"]
+check("summarise: paired by seed with the same inlet's control (+5% and -5%: mean 0, sd 7.07, 2 seeds)",
+      ch is not None and ch[2] == 2 and abs(ch[0]) < 1e-9 and np.isclose(ch[1], 50 ** 0.5)
+      and isum["drop"]["d_plus20"]["thesis_change_pct"] == 4.0 and isum["drop"]["control"]["change_pct"] is None
+      and np.isclose(isum["drop"]["control"]["feed_kg_s"][0], 1.1) and isum["box"]["control"]["feed_kg_s"][1] is None)
+itl = ic.table_lines(isum)
+check("table_lines: box before drop, the control first, the paired change with its seeds",
+      [l.split(" | ")[0:2] for l in itl[2:]] == [["| box", "control"], ["| drop", "control"], ["| drop", "d_plus20"]]
+      and "+0.00% +- 7.07 (2)" in itl[-1] and "+4.00%" in itl[-1] and "0.9000 +- 0.1414 (2)" in itl[3])
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
