@@ -176,11 +176,34 @@ def walls_lines(record):
         table_lines(record) + [""]
 
 
-def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None, walls=None):
+INLET_CHECK = "sensitivity_check_inlet.json"  # the inlet check's record (scripts/inlet_check.py --json), beside the report
+
+
+def load_inlet_check(out_dir):
+    """The inlet check's record in OUT_DIR (INLET_CHECK), or None."""
+    p = os.path.join(out_dir, INLET_CHECK)
+    return json.load(open(p)) if os.path.exists(p) else None
+
+
+def inlet_lines(record):
+    """The inlet check (docs/cases/sensitivity.md, session 34) from its record, as
+    scripts/inlet_check.py --json writes it: per inlet (box, fixed-rate box, falling stream) and
+    variant, the quick ROI's V over seeds, the change paired with that inlet's control, the feed."""
+    if not record or not record.get("summary"):
+        return []
+    from inlet_check import table_lines
+    roi = record.get("roi_mm", [35, 65])
+    win = ", ".join(f"{k} from {v:g} s" for k, v in record.get("from_s", {}).items())
+    return ["", f"**Other inlets** (the quick case fed at the fixed 1.20 kg/s (scaled to the strip) from the same box, "
+            f"'rate', or from a stream falling onto the plane, 'drop'; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
+            + (f"; {record[ABOUT_KEY]}" if record.get(ABOUT_KEY) else "") + "):", ""] + table_lines(record["summary"]) + [""]
+
+
+def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None, walls=None, inlet=None):
     """The section's lines after its heading, from the record REC (record() or load_record()), the
     runs' directory as shown, the ROI (m) and window start (s), the L140 and E100 check records (or
     None), the figure's file name (or None), the longer-plane checks' records (a list, or None) and
-    the side-wall check's record (or None)."""
+    the side-wall and inlet checks' records (or None)."""
     ctrl = rec.get("control", {}).get("per_seed_V_m_s", {})
     lines = [f"Runs: `{runs_label}` (cases/sensitivity/quick_*.toml, seeds " +
              ", ".join(str(k) for k in sorted(ctrl)) + "). Observable: mean speed of the particles with centres in "
@@ -227,6 +250,7 @@ def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name
     if length:
         lines += length_lines(length, rec)
     lines += walls_lines(walls)
+    lines += inlet_lines(inlet)
     if e100:
         lines += [""] + stiffness_check_lines(e100) + [""]
     return lines

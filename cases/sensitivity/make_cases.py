@@ -22,8 +22,8 @@ check_inlet_<inlet>_<variant> (session 34): the quick case with another inlet, t
 "a continuous stream above the incline" at "an initial mass flow rate of 1.20 kg/s" (section 2.3.3)
 with no geometry or speed: "rate" is the quick box fed at the fixed mass rate (1.20 kg/s scaled to
 the strip's width, as LIGGGHTS's insert/rate/region) instead of topped up to phi; "drop" feeds that
-rate from a box 1.5-9.5 mm above the plane whose particles fall onto it at 1 m/s with no speed
-along the slope, run for 0.24 s since that flow starts from rest (docs/cases/sensitivity.md
+rate from a box 22-30 mm above the plane whose particles fall onto it at 1 m/s (normal to it) with
+no speed along the slope, run for 0.32 s since that flow starts from rest (docs/cases/sensitivity.md
 "Session 34").
 """
 import os
@@ -57,7 +57,7 @@ def write(fid, name, over, wall_width=None, inlet="box"):
     # Table 2.3's 1.20 kg/s over the 80 mm width, scaled to this strip's (kg/s).
     mass_rate = 1.20 * width / 0.080
     L = [f"# Table 2.3 sensitivity study, {what}: {name}. Written by make_cases.py.",
-         "[run]", f'name = "sensitivity_{stem}"', f"duration_s = {(0.24 if inlet == 'drop' else 0.16) if quick else 3.0}",
+         "[run]", f'name = "sensitivity_{stem}"', f"duration_s = {(0.32 if inlet == 'drop' else 0.16) if quick else 3.0}",
          f"dt_s = {1.25e-6 if quick else 2e-8}", "seed = 1",
          "[output]", "timeseries_interval_s = 0.01", f"snapshot_interval_s = {0.01 if quick else 0.05}",
          "[materials]", f"E_scale = {Es}",
@@ -83,10 +83,12 @@ def write(fid, name, over, wall_width=None, inlet="box"):
         L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
               "phi = 0.6", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01", f"mass_rate_kg_s = {mass_rate:.6g}"]
     elif inlet == "drop":
-        # A stream falling onto the plane at 1 m/s (normal to it), at rest along the slope, 1.5-9.5
-        # mm above it. At 1 m/s a particle crosses the 8 mm box in about 8 ms, so the stream holds
-        # phi of about 0.23 there; every 2 ms adds 0.06 of it (phi = 0.6 is the cap).
-        L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0015]", f"hi_m = [0.021, {width}, 0.0095]",
+        # A stream falling onto the plane at 1 m/s (normal to it), at rest along the slope, from a
+        # box 22-30 mm above it: a first try at 1.5-9.5 mm was buried by the bed it fed (the flow,
+        # starting from rest at mu_s = tan 31 deg, piles up near the inlet: 10 of 14 g owed by
+        # 0.24 s with 600 um spheres). At 1 m/s a particle crosses the 8 mm box in about 8 ms, so
+        # the stream holds phi of about 0.23 there; every 2 ms adds 0.06 of it (0.6 is the cap).
+        L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.022]", f"hi_m = [0.021, {width}, 0.030]",
               "phi = 0.6", "velocity_m_s = [0.0, 0.0, -1.0]", "period_s = 0.002", f"mass_rate_kg_s = {mass_rate:.6g}"]
     else:
         raise ValueError(f"unknown inlet {inlet!r}")
