@@ -8,12 +8,12 @@ inlets, cases/sensitivity/make_cases.py:
   drop  the fixed rate from a box 1.5-9.5 mm above the plane, falling onto it at 1 m/s, at rest
         along the slope
 
-  inlet_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s box=0.09 rate=0.09 drop=0.14]
-                 [--about TEXT] [--json OUT]
+  inlet_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s box=0.09 rate=0.09 drop=0.24]
+                 [--to-s drop=0.32] [--about TEXT] [--json OUT]
 
 Each RUN is a completed run directory of quick_<variant>.toml or check_inlet_<inlet>_<variant>.toml
 (its case.toml names both; its seed is read from its snapshots). Per run: V, Table 2.3's observable
-(wall_check.window_stats: the mean over the snapshots at t >= T0 of the mean speed, m/s, of the
+(wall_check.window_stats: the mean over the snapshots at T0 <= t (<= T1) of the mean speed, m/s, of the
 particles with centres in the ROI), the particles in the ROI, and the feed and outflow over the
 same window (kg/s, from timeseries.csv, scaled to the thesis's 80 mm width), and what a fixed-rate
 inlet still owed at the end (summary.json, kg). Per inlet and variant: V over seeds and the change
@@ -111,17 +111,21 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--roi-mm", nargs=2, type=float, default=[35.0, 65.0])
-    ap.add_argument("--from-s", nargs="+", default=["box=0.09", "rate=0.09", "drop=0.14"],
+    ap.add_argument("--from-s", nargs="+", default=["box=0.09", "rate=0.09", "drop=0.24"],
                     help="window start per inlet, INLET=SECONDS")
+    ap.add_argument("--to-s", nargs="+", default=[], help="window end per inlet, INLET=SECONDS (default: the run's end)")
     ap.add_argument("--about", help="recorded: a note on the runs (their build)")
     ap.add_argument("--json")
     a = ap.parse_args()
-    t0s = {}
-    for s in a.from_s:
-        k, _, v = s.partition("=")
-        if k not in INLETS or not v:
-            sys.exit(f"inlet_check.py: --from-s {s!r}: give INLET=SECONDS with INLET one of {', '.join(INLETS)}")
-        t0s[k] = float(v)
+    def per_inlet(opt, items):
+        out = {}
+        for s in items:
+            k, _, v = s.partition("=")
+            if k not in INLETS or not v:
+                sys.exit(f"inlet_check.py: {opt} {s!r}: give INLET=SECONDS with INLET one of {', '.join(INLETS)}")
+            out[k] = float(v)
+        return out
+    t0s, t1s = per_inlet("--from-s", a.from_s), per_inlet("--to-s", a.to_s)
     x0, x1 = a.roi_mm[0] * 1e-3, a.roi_mm[1] * 1e-3
     rows = []
     for r in a.runs:
@@ -136,7 +140,7 @@ def main():
         t0 = t0s.get(inlet)
         if t0 is None:
             sys.exit(f"inlet_check.py: {r}: no --from-s for inlet '{inlet}'")
-        st = window_stats(snaps, x0, x1, t0)
+        st = window_stats(snaps, x0, x1, t0, t1=t1s.get(inlet))
         if st is None:
             sys.exit(f"inlet_check.py: {r}: no snapshot at t >= {t0} s with particles in the region")
         fin, fout = feed_rates(r, st["snapshots"][0], st["snapshots"][-1], width)
@@ -146,10 +150,11 @@ def main():
                          n_in_roi=st["n_in_roi"], window_s=[st["snapshots"][0], st["snapshots"][-1]],
                          feed_kg_s=fin, outflow_kg_s=fout, mass_behind_kg=obs.get("insert_inlet_stream_mass_behind_kg")))
     summary = summarise(rows)
-    out = {"roi_mm": a.roi_mm, "from_s": t0s, "rows": rows, "summary": summary}
+    out = {"roi_mm": a.roi_mm, "from_s": t0s, "to_s": t1s, "rows": rows, "summary": summary}
     if a.about:
         out["_about"] = a.about
-    print(f"V in x in [{a.roi_mm[0]:g}, {a.roi_mm[1]:g}] mm from " + ", ".join(f"{k} {v:g} s" for k, v in t0s.items()))
+    print(f"V in x in [{a.roi_mm[0]:g}, {a.roi_mm[1]:g}] mm from " + ", ".join(f"{k} {v:g} s" for k, v in t0s.items())
+          + "".join(f"; {k} to {v:g} s" for k, v in t1s.items()))
     print("\n".join(table_lines(summary)))
     for r in rows:
         print(f"  {r['inlet']} {r['variant']} s{r['seed']}: V {r['V_m_s']:.4f} (halves {r['V_first_half_m_s'] or float('nan'):.4f} / "

@@ -193,7 +193,8 @@ def inlet_lines(record):
         return []
     from inlet_check import table_lines
     roi = record.get("roi_mm", [35, 65])
-    win = ", ".join(f"{k} from {v:g} s" for k, v in record.get("from_s", {}).items())
+    to = record.get("to_s", {})
+    win = ", ".join(f"{k} from {v:g}" + (f" to {to[k]:g}" if k in to else "") + " s" for k, v in record.get("from_s", {}).items())
     return ["", f"**Other inlets** (the quick case fed at the fixed 1.20 kg/s (scaled to the strip) from the same box, "
             f"'rate', or from a stream falling onto the plane, 'drop'; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
             + (f"; {record[ABOUT_KEY]}" if record.get(ABOUT_KEY) else "") + "):", ""] + table_lines(record["summary"]) + [""]

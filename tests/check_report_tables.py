@@ -407,9 +407,9 @@ itl = ic.table_lines(isum)
 check("table_lines: box before drop, the control first, the paired change with its seeds",
       [l.split(" | ")[0:2] for l in itl[2:]] == [["| box", "control"], ["| drop", "control"], ["| drop", "d_plus20"]]
       and "+0.00% +- 7.07 (2)" in itl[-1] and "+4.00%" in itl[-1] and "0.9000 +- 0.1414 (2)" in itl[3])
-il = sr.inlet_lines({"roi_mm": [35, 65], "from_s": {"box": 0.09, "drop": 0.2}, "_about": "b2", "summary": isum})
+il = sr.inlet_lines({"roi_mm": [35, 65], "from_s": {"box": 0.09, "drop": 0.2}, "to_s": {"drop": 0.32}, "_about": "b2", "summary": isum})
 check("inlet_lines: the heading with the ROI, the windows and the note, then table_lines' table; nothing without a summary",
-      any("**Other inlets**" in l and "[35, 65] mm; windows box from 0.09 s, drop from 0.2 s; b2):" in l for l in il)
+      any("**Other inlets**" in l and "[35, 65] mm; windows box from 0.09 s, drop from 0.2 to 0.32 s; b2):" in l for l in il)
       and all(l in il for l in itl) and sr.inlet_lines(None) == [] and sr.inlet_lines({"summary": {}}) == [])
 
 if failures:
