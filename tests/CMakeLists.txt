@@ -31,6 +31,12 @@ add_test(NAME insertion_fill_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_insertion_fill.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/insertion_fill_check)
 set_tests_properties(insertion_fill_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all insertion_fill checks passed")
 # scripts/window_rates.py (mass-out and inflow rates over fixed windows, mean +- sd over seeds) on run directories written by hand.
+# scripts/liggghts_sensitivity.py (the LIGGGHTS cross-check of Table 2.3): its input and its dump reader,
+# without LIGGGHTS.
+add_test(NAME liggghts_sensitivity_input_and_dumps
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_liggghts_sensitivity.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/liggghts_sensitivity_check)
+set_tests_properties(liggghts_sensitivity_input_and_dumps PROPERTIES PASS_REGULAR_EXPRESSION "all liggghts_sensitivity checks passed")
+
 add_test(NAME window_rates_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_window_rates.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/window_rates_check)
 set_tests_properties(window_rates_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all window_rates checks passed")
