@@ -23,7 +23,9 @@ The LIGGGHTS input carries the case's physics one for one:
   interval.
 --analyse reads the dumps: per snapshot the mean speed (m/s) of the particles with centres in the
 ROI (x in [x0, x1] mm, inclusive as run_series.roi_series), V their mean over the snapshots at
-t >= T0 (s): Table 2.3's observable as gransol's reports take it.
+t >= T0 (s): Table 2.3's observable as gransol's reports take it; and from log.liggghts the feed
+LIGGGHTS delivered over the same window (kg/s for the 80 mm width), which falls short of the rate
+asked when the inlet box is crowded (LIGGGHTS warns and does not carry the shortfall).
 """
 import argparse, glob, json, math, os, re, subprocess, sys, tomllib
 import numpy as np
@@ -128,6 +130,15 @@ def roi_series(run_dir, dt, x0, x1):
     return sorted(out)
 
 
+def inserted_mass(log_text):
+    """[(step, cumulative mass inserted, kg)] from a LIGGGHTS log's insertion lines ("inserted N
+    particle templates (mass m) at step S" then "a total of K particle templates (mass M) inserted
+    so far"). LIGGGHTS inserts fewer than a rate asks when the region is crowded, and warns; it
+    does not carry the shortfall, so the delivered feed is this, not the case's mass_rate_kg_s."""
+    return [(int(m.group(1)), float(m.group(2))) for m in re.finditer(
+        r"at step (\d+)\s*\n\s*- a total of \d+ particle templates \(mass ([0-9.eE+-]+)\) inserted so far", log_text)]
+
+
 def analyse(run_dir, x0, x1, t0):
     """Table 2.3's observable of a LIGGGHTS run directory written by main(): {"V_m_s", "n_in_roi",
     "snapshots", "series", "case", "seed", "loop_time_s"}; V over the snapshots at t >= t0 (s)."""
@@ -136,9 +147,19 @@ def analyse(run_dir, x0, x1, t0):
     win = [(t, v, n) for t, v, n in ser if t >= t0 - 1e-9 and np.isfinite(v)]
     if not win:
         return None
+    feed = None
+    logf = os.path.join(run_dir, "log.liggghts")
+    if os.path.exists(logf):
+        ins = inserted_mass(open(logf).read())
+        # LIGGGHTS inserts one step after the dump's step (at step 72001 for the 72000 dump): two steps of slack.
+        slack = 2 * meta["dt_s"]
+        tw = [(st * meta["dt_s"], m) for st, m in ins if win[0][0] - slack <= st * meta["dt_s"] <= win[-1][0] + slack]
+        if len(tw) >= 2:
+            feed = (tw[-1][1] - tw[0][1]) / (tw[-1][0] - tw[0][0]) * meta.get("width_scale", 1.0)
     return {"case": meta["case"], "seed": meta["seed"], "loop_time_s": meta.get("loop_time_s"),
             "V_m_s": float(np.mean([v for _, v, _ in win])), "n_in_roi": float(np.mean([n for _, _, n in win])),
-            "snapshots": [t for t, _, _ in win], "series": [[t, v] for t, v, _ in ser]}
+            "snapshots": [t for t, _, _ in win], "series": [[t, v] for t, v, _ in ser], "feed_kg_s": feed,
+            "requested_feed_kg_s": meta.get("mass_rate_kg_s", 0.0) * meta.get("width_scale", 1.0) or None}
 
 
 def main():
@@ -162,7 +183,8 @@ def main():
             r["run"] = d
             rows.append(r)
             print(f"{d}: {r['case']} seed {r['seed']}: V {r['V_m_s']:.4f} m/s over {len(r['snapshots'])} snapshots, "
-                  f"{r['n_in_roi']:.0f} particles in the ROI, loop {r['loop_time_s']} s")
+                  f"{r['n_in_roi']:.0f} particles in the ROI, feed {r['feed_kg_s']} kg/s for 80 mm "
+                  f"(asked {r['requested_feed_kg_s']}), loop {r['loop_time_s']} s")
         if a.json:
             json.dump({"roi_mm": a.roi_mm, "from_s": a.from_s, "rows": rows}, open(a.json, "w"), indent=1)
         return
@@ -177,7 +199,10 @@ def main():
     os.makedirs(os.path.join(a.out, "dump"), exist_ok=True)
     with open(os.path.join(a.out, "in.sensitivity"), "w") as f:
         f.write(text)
-    meta = {"case": case["run"]["name"], "case_file": a.case, "seed": a.seed, "dt_s": float(case["run"]["dt_s"])}
+    width = float(case["domain"]["hi_m"][1]) - float(case["domain"]["lo_m"][1])
+    meta = {"case": case["run"]["name"], "case_file": a.case, "seed": a.seed, "dt_s": float(case["run"]["dt_s"]),
+            "mass_rate_kg_s": float(case["insert"][0]["mass_rate_kg_s"]),
+            "width_scale": 0.080 / width}  # feeds are reported for the thesis's 80 mm width
     if not a.write_only:
         r = subprocess.run([a.liggghts, "-in", "in.sensitivity", "-log", "log.liggghts", "-nocite"], cwd=a.out,
                            capture_output=True, text=True)

@@ -61,7 +61,21 @@ def dump(step, rows):
 dump(8000, [(0.05, (50.0, 0, 0))])
 dump(72000, [(0.04, (3.0, 4.0, 0)), (0.06, (0, 3.0, 4.0)), (0.069, (100.0, 0, 0))])
 dump(80000, [(0.035, (1.0, 0, 0))])
+# The log: LIGGGHTS's insertion lines at steps 72001 and 80001 (0.09 and 0.1 s), 1e-4 kg between them
+# on a strip a twentieth of 80 mm: 0.01 kg/s, 0.2 kg/s for 80 mm; one before the window, ignored.
+with open(os.path.join(run, "log.liggghts"), "w") as f:
+    for st, m in ((8001, 1e-5), (72001, 5e-4), (80001, 6e-4)):
+        f.write(f"INFO: Particle insertion ins: inserted 10 particle templates (mass 1e-6) at step {st}\n"
+                f" - a total of 99 particle templates (mass {m:e}) inserted so far.\n")
+        if st == 72001:
+            f.write("WARNING: Particle insertion: Less insertions than requested (./src/fix_insert.cpp:814)\n")
+meta = json.load(open(os.path.join(run, "liggghts_run.json")))
+json.dump(dict(meta, mass_rate_kg_s=0.06, width_scale=20.0), open(os.path.join(run, "liggghts_run.json"), "w"))
+c.check("inserted_mass: the cumulative mass at each insertion step",
+        ls.inserted_mass(open(os.path.join(run, "log.liggghts")).read()) == [(8001, 1e-5), (72001, 5e-4), (80001, 6e-4)])
 r = ls.analyse(run, 0.035, 0.065, 0.09)
+c.check("analyse: the feed LIGGGHTS delivered over the window (0.2 kg/s for 80 mm) beside the 1.2 asked",
+        r is not None and abs(r["feed_kg_s"] - 0.2) < 1e-9 and abs(r["requested_feed_kg_s"] - 1.2) < 1e-12, str(r))
 c.check("analyse: V = mean over the window's snapshots of the ROI mean speed (5 and 1: 3), 1.5 particles",
         r is not None and abs(r["V_m_s"] - 3.0) < 1e-12 and abs(r["n_in_roi"] - 1.5) < 1e-12
         and [round(t, 9) for t in r["snapshots"]] == [0.09, 0.1] and len(r["series"]) == 3, str(r))
