@@ -79,10 +79,12 @@ if sens:
     walls = sensitivity_report.load_walls_check(OUT)
     # The inlet check (docs/cases/sensitivity.md, session 34), written by scripts/inlet_check.py --json.
     inlet = sensitivity_report.load_inlet_check(OUT)
+    # The quick strip in LIGGGHTS 3.8 (session 34), written by scripts/liggghts_sensitivity.py --analyse --json.
+    liggghts = sensitivity_report.load_liggghts_check(OUT)
     rec[sensitivity_report.SECTION_KEY] = {"runs": args.sensitivity, "roi_m": args.roi, "from_s": args.t0,
                                            "figure": "table2_3_sensitivity_quick.png" if has_fig else None}
     lines += sensitivity_report.section_lines(rec, args.sensitivity, args.roi[0], args.roi[1], args.t0, l140, e100,
-                                              rec[sensitivity_report.SECTION_KEY]["figure"], l320, walls, inlet)
+                                              rec[sensitivity_report.SECTION_KEY]["figure"], l320, walls, inlet, liggghts)
     json.dump(rec, open(os.path.join(OUT, "sensitivity_quick.json"), "w"), indent=1)
 else:
     lines += ["Not run: pass `--sensitivity DIR` with runs named `quick_<variant>_s<seed>` (docs/cases/sensitivity.md).", ""]

@@ -200,11 +200,50 @@ def inlet_lines(record):
             + (f"; {record[ABOUT_KEY]}" if record.get(ABOUT_KEY) else "") + "):", ""] + table_lines(record["summary"]) + [""]
 
 
-def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None, walls=None, inlet=None):
+LIGGGHTS_CHECK = "sensitivity_check_liggghts.json"  # the LIGGGHTS runs' record (scripts/liggghts_sensitivity.py --analyse --json)
+
+
+def load_liggghts_check(out_dir):
+    """The LIGGGHTS cross-check's record in OUT_DIR (LIGGGHTS_CHECK), or None."""
+    p = os.path.join(out_dir, LIGGGHTS_CHECK)
+    return json.load(open(p)) if os.path.exists(p) else None
+
+
+def liggghts_lines(record):
+    """The quick strip run in LIGGGHTS 3.8 (docs/cases/sensitivity.md, session 34), from the record
+    scripts/liggghts_sensitivity.py --analyse --json writes: per run V, the feed it delivered beside
+    the one asked, the particles in the ROI, and each variant's change against the LIGGGHTS control
+    of the same seed, with Table 2.3's change."""
+    if not record or not record.get("rows"):
+        return []
+    from inlet_check import inlet_and_variant
+    rows = []
+    for r in record["rows"]:
+        iv = inlet_and_variant(r["case"])
+        rows.append(dict(r, variant=iv[1] if iv else r["case"]))
+    ctrl = {r["seed"]: r["V_m_s"] for r in rows if r["variant"] == "control"}
+    roi = record.get("roi_mm", [35, 65])
+    out = ["", f"**In LIGGGHTS 3.8** (the fixed-rate quick strip, check_inlet_rate_*, run by scripts/liggghts_sensitivity.py; "
+           f"V in x in [{roi[0]:g}, {roi[1]:g}] mm from {record.get('from_s', 0.09):g} s):", "",
+           "| variant | seed | V, m/s | change vs LIGGGHTS control, same seed | thesis change | feed delivered / asked, kg/s for 80 mm | particles in ROI |",
+           "| --- | --- | --- | --- | --- | --- | --- |"]
+    for r in sorted(rows, key=lambda r: (r["variant"] != "control", r["variant"], r["seed"])):
+        c = ctrl.get(r["seed"])
+        ch = "" if r["variant"] == "control" or not c else f"{100.0 * (r['V_m_s'] / c - 1.0):+.2f}%"
+        tc = TABLE_2_3.get(r["variant"], (None, None))[1] if r["variant"] != "control" else None
+        feed = "-" if r.get("feed_kg_s") is None else f"{r['feed_kg_s']:.3f}"
+        asked = "-" if r.get("requested_feed_kg_s") is None else f"{r['requested_feed_kg_s']:.3f}"
+        out.append(f"| {r['variant']} | {r['seed']} | {r['V_m_s']:.4f} | {ch} | {'' if tc is None else f'{tc:+.2f}%'} | "
+                   f"{feed} / {asked} | {r['n_in_roi']:.0f} |")
+    return out + [""]
+
+
+def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name=None, length=None, walls=None, inlet=None,
+                  liggghts=None):
     """The section's lines after its heading, from the record REC (record() or load_record()), the
     runs' directory as shown, the ROI (m) and window start (s), the L140 and E100 check records (or
     None), the figure's file name (or None), the longer-plane checks' records (a list, or None) and
-    the side-wall and inlet checks' records (or None)."""
+    the side-wall, inlet and LIGGGHTS checks' records (or None)."""
     ctrl = rec.get("control", {}).get("per_seed_V_m_s", {})
     lines = [f"Runs: `{runs_label}` (cases/sensitivity/quick_*.toml, seeds " +
              ", ".join(str(k) for k in sorted(ctrl)) + "). Observable: mean speed of the particles with centres in "
@@ -252,6 +291,7 @@ def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name
         lines += length_lines(length, rec)
     lines += walls_lines(walls)
     lines += inlet_lines(inlet)
+    lines += liggghts_lines(liggghts)
     if e100:
         lines += [""] + stiffness_check_lines(e100) + [""]
     return lines

@@ -5,7 +5,8 @@ rest of the report is built from. With --runs it first recomputes that JSON and 
 figure from the quick runs (scripts/sensitivity_report.py: the same functions report_thesis.py
 --sensitivity calls). The L140, E100, L320 and side-wall checks come from their records beside the
 report (sensitivity_check_L140.json, sensitivity_check_E100.json, sensitivity_check_L320*.json,
-sensitivity_check_walls.json, sensitivity_check_inlet.json).
+sensitivity_check_walls.json, sensitivity_check_inlet.json,
+sensitivity_check_liggghts.json).
 
 Usage: scripts/update_sensitivity_section.py [--runs DIR [--about TEXT] [--roi X0 X1] [--from T0]]
                                              [--json docs/report/sensitivity_quick.json]
@@ -53,7 +54,7 @@ for k in ("L140", "E100"):
 section = [SECTION_TITLE, ""] + sr.section_lines(rec, meta["runs"], meta["roi_m"][0], meta["roi_m"][1], meta["from_s"],
                                                  checks["L140"], checks["E100"], meta.get("figure"),
                                                  sr.load_length_checks(out_dir), sr.load_walls_check(out_dir),
-                                                 sr.load_inlet_check(out_dir))
+                                                 sr.load_inlet_check(out_dir), sr.load_liggghts_check(out_dir))
 ok, msg = rewrite_heading_section(args.report, SECTION_TITLE, section, "Table 2.3", args.check)
 print(msg)
 sys.exit(0 if ok else 1)

@@ -411,6 +411,17 @@ il = sr.inlet_lines({"roi_mm": [35, 65], "from_s": {"box": 0.09, "drop": 0.2}, "
 check("inlet_lines: the heading with the ROI, the windows and the note, then table_lines' table; nothing without a summary",
       any("**Other inlets**" in l and "[35, 65] mm; windows box from 0.09 s, drop from 0.2 to 0.32 s; b2):" in l for l in il)
       and all(l in il for l in itl) and sr.inlet_lines(None) == [] and sr.inlet_lines({"summary": {}}) == [])
+# liggghts_lines: each variant against the LIGGGHTS control of its own seed (not another seed's),
+# the control first, the feed delivered beside the one asked.
+lrow = lambda case, seed, V: {"case": case, "seed": seed, "V_m_s": V, "n_in_roi": 5925.4, "feed_kg_s": 0.8722, "requested_feed_kg_s": 1.2}
+ll = sr.liggghts_lines({"roi_mm": [35, 65], "from_s": 0.09, "rows": [
+    lrow("sensitivity_check_inlet_rate_d_plus20", 1, 1.0264), lrow("sensitivity_check_inlet_rate_control", 1, 1.0333),
+    lrow("sensitivity_check_inlet_rate_control", 2, 2.0)]})
+check("liggghts_lines: the change against the same seed's LIGGGHTS control, the thesis's beside it, feeds delivered / asked",
+      ll[5] == "| control | 1 | 1.0333 |  |  | 0.872 / 1.200 | 5925 |" and ll[6].startswith("| control | 2 | 2.0000 |")
+      and ll[7] == "| d_plus20 | 1 | 1.0264 | -0.67% | +4.00% | 0.872 / 1.200 | 5925 |"
+      and any("**In LIGGGHTS 3.8**" in l and "[35, 65] mm from 0.09 s" in l for l in ll)
+      and sr.liggghts_lines(None) == [] and sr.liggghts_lines({"rows": []}) == [])
 
 if failures:
     print(f"{len(failures)} check(s) failed")
