@@ -31,20 +31,17 @@ c.check("0.16 s of 1.25 us steps, a dump every 0.01 s, no rolling friction",
         has("run 128000") and any(l.startswith("dump snap all custom 8000 ") for l in lines)
         and "rolling_friction" not in txt, txt)
 c.check("seed 2 takes the second triple of primes", ("seed %d " % ls.PRIMES[1][2]) in txt, txt)
+def refusal(bad_case):
+    """the ValueError text liggghts_input gives for BAD_CASE ("" when it takes it)"""
+    try:
+        ls.liggghts_input(bad_case)
+        return ""
+    except ValueError as e:
+        return str(e)
 walled = dict(case, domain=dict(case["domain"], periodic=[False, False, False]))
-try:
-    ls.liggghts_input(walled)
-    refused = False
-except ValueError as e:
-    refused = "periodic" in str(e)
-c.check("a walled strip is refused", refused)
+c.check("a walled strip is refused", "periodic" in refusal(walled))
 box = dict(case, insert=[{k: v for k, v in case["insert"][0].items() if k != "mass_rate_kg_s"}])
-try:
-    ls.liggghts_input(box)
-    refused = False
-except ValueError as e:
-    refused = "mass_rate_kg_s" in str(e)
-c.check("a case without a mass rate is refused", refused)
+c.check("a case without a mass rate is refused", "mass_rate_kg_s" in refusal(box))
 
 # --analyse: two dumps at steps 72000 (0.09 s) and 80000 (0.1 s) and one before the window; the ROI
 # [35, 65] mm holds speeds 3 and 4 (|(0, 3, 4)| = 5 and 5) at 0.09 s, 1 at 0.1 s; outside it 100.
