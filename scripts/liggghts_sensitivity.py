@@ -7,8 +7,10 @@ links nor calls it, and CI does not install it (docs/dependencies.md).
 
   liggghts_sensitivity.py CASE.toml --out DIR [--seed S] [--liggghts PATH] [--write-only]
   liggghts_sensitivity.py --analyse DIR [DIR ...] [--roi-mm 35 65] [--from-s 0.09] [--json OUT]
+                          [--more NAME=JSON ...]
 
-CASE is a cases/sensitivity check_inlet_rate_<variant>.toml (the quick strip fed a fixed mass rate).
+CASE is a cases/sensitivity check_inlet_<rate|drop>_<variant>.toml (the quick strip fed a fixed
+mass rate).
 The LIGGGHTS input carries the case's physics one for one:
 - domain, incline (gravity tilted about y: g (sin a, 0, -cos a), as gransol's plane frame), periodic y;
 - the floor z = 0 and the back wall x = 0 (fix wall/gran, primitive planes, the particle-wall set);
@@ -173,6 +175,8 @@ def main():
     ap.add_argument("--roi-mm", nargs=2, type=float, default=[35.0, 65.0])
     ap.add_argument("--from-s", type=float, default=0.09)
     ap.add_argument("--json")
+    ap.add_argument("--more", nargs="+", default=[], metavar="NAME=JSON",
+                    help="with --analyse --json: embed other --analyse records (another window) under 'more' by name")
     a = ap.parse_args()
     if a.analyse:
         rows = []
@@ -186,7 +190,13 @@ def main():
                   f"{r['n_in_roi']:.0f} particles in the ROI, feed {r['feed_kg_s']} kg/s for 80 mm "
                   f"(asked {r['requested_feed_kg_s']}), loop {r['loop_time_s']} s")
         if a.json:
-            json.dump({"roi_mm": a.roi_mm, "from_s": a.from_s, "rows": rows}, open(a.json, "w"), indent=1)
+            rec = {"roi_mm": a.roi_mm, "from_s": a.from_s, "rows": rows}
+            for m in a.more:
+                name, _, path = m.partition("=")
+                if not name or not path:
+                    sys.exit(f"liggghts_sensitivity.py: --more {m!r}: give NAME=JSON")
+                rec.setdefault("more", {})[name] = json.load(open(path))
+            json.dump(rec, open(a.json, "w"), indent=1)
         return
     if not a.case or not a.out:
         sys.exit("liggghts_sensitivity.py: give CASE.toml and --out DIR (or --analyse DIR ...)")

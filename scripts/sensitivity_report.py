@@ -211,29 +211,32 @@ def load_liggghts_check(out_dir):
 
 def liggghts_lines(record):
     """The quick strip run in LIGGGHTS 3.8 (docs/cases/sensitivity.md, session 34), from the record
-    scripts/liggghts_sensitivity.py --analyse --json writes: per run V, the feed it delivered beside
-    the one asked, the particles in the ROI, and each variant's change against the LIGGGHTS control
-    of the same seed, with Table 2.3's change."""
+    scripts/liggghts_sensitivity.py --analyse --json writes (and, under "more", records of other
+    windows by name, e.g. the falling-stream runs from 0.24 s): per run V, the feed it delivered
+    beside the one asked, the particles in the ROI, and each variant's change against the LIGGGHTS
+    control of the same inlet and seed, with Table 2.3's change."""
     if not record or not record.get("rows"):
         return []
     from inlet_check import inlet_and_variant
     rows = []
-    for r in record["rows"]:
+    for r in record.get("rows", []) + [dict(x, _from=k) for k, v in record.get("more", {}).items() for x in v.get("rows", [])]:
         iv = inlet_and_variant(r["case"])
-        rows.append(dict(r, variant=iv[1] if iv else r["case"]))
-    ctrl = {r["seed"]: r["V_m_s"] for r in rows if r["variant"] == "control"}
+        rows.append(dict(r, inlet=iv[0] if iv else "-", variant=iv[1] if iv else r["case"]))
+    ctrl = {(r["inlet"], r["seed"]): r["V_m_s"] for r in rows if r["variant"] == "control"}
     roi = record.get("roi_mm", [35, 65])
-    out = ["", f"**In LIGGGHTS 3.8** (the fixed-rate quick strip, check_inlet_rate_*, run by scripts/liggghts_sensitivity.py; "
-           f"V in x in [{roi[0]:g}, {roi[1]:g}] mm from {record.get('from_s', 0.09):g} s):", "",
-           "| variant | seed | V, m/s | change vs LIGGGHTS control, same seed | thesis change | feed delivered / asked, kg/s for 80 mm | particles in ROI |",
-           "| --- | --- | --- | --- | --- | --- | --- |"]
-    for r in sorted(rows, key=lambda r: (r["variant"] != "control", r["variant"], r["seed"])):
-        c = ctrl.get(r["seed"])
+    more = "".join(f"; {k}: from {v.get('from_s', 0.09):g} s" for k, v in record.get("more", {}).items())
+    out = ["", f"**In LIGGGHTS 3.8** (the fixed-rate quick cases, check_inlet_*, run by scripts/liggghts_sensitivity.py; "
+           f"V in x in [{roi[0]:g}, {roi[1]:g}] mm from {record.get('from_s', 0.09):g} s{more}):", "",
+           "| inlet | variant | seed | V, m/s | change vs LIGGGHTS control, same inlet and seed | thesis change | feed delivered / asked, kg/s for 80 mm | particles in ROI |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    order = {"rate": 0, "drop": 1}
+    for r in sorted(rows, key=lambda r: (order.get(r["inlet"], 2), r["variant"] != "control", r["variant"], r["seed"])):
+        c = ctrl.get((r["inlet"], r["seed"]))
         ch = "" if r["variant"] == "control" or not c else f"{100.0 * (r['V_m_s'] / c - 1.0):+.2f}%"
         tc = TABLE_2_3.get(r["variant"], (None, None))[1] if r["variant"] != "control" else None
         feed = "-" if r.get("feed_kg_s") is None else f"{r['feed_kg_s']:.3f}"
         asked = "-" if r.get("requested_feed_kg_s") is None else f"{r['requested_feed_kg_s']:.3f}"
-        out.append(f"| {r['variant']} | {r['seed']} | {r['V_m_s']:.4f} | {ch} | {'' if tc is None else f'{tc:+.2f}%'} | "
+        out.append(f"| {r['inlet']} | {r['variant']} | {r['seed']} | {r['V_m_s']:.4f} | {ch} | {'' if tc is None else f'{tc:+.2f}%'} | "
                    f"{feed} / {asked} | {r['n_in_roi']:.0f} |")
     return out + [""]
 

@@ -80,4 +80,11 @@ out = subprocess.run([sys.executable, os.path.join(c.scripts, "liggghts_sensitiv
                       "--json", os.path.join(c.work, "a.json")], capture_output=True, text=True)
 c.check("--analyse writes the rows", out.returncode == 0 and json.load(open(os.path.join(c.work, "a.json")))["rows"][0]["V_m_s"] == 3.0,
         out.stdout + out.stderr)
+out = subprocess.run([sys.executable, os.path.join(c.scripts, "liggghts_sensitivity.py"), "--analyse", run, "--from-s", "0.1",
+                      "--json", os.path.join(c.work, "b.json"), "--more", "first=" + os.path.join(c.work, "a.json")],
+                     capture_output=True, text=True)
+b = json.load(open(os.path.join(c.work, "b.json"))) if out.returncode == 0 else {}
+c.check("--more embeds another window's record by name (V 1 from 0.1 s; the embedded one 3 from 0.09 s)",
+        b.get("rows", [{}])[0].get("V_m_s") == 1.0 and b.get("more", {}).get("first", {}).get("rows", [{}])[0].get("V_m_s") == 3.0,
+        out.stdout + out.stderr)
 c.finish()

@@ -416,11 +416,13 @@ check("inlet_lines: the heading with the ROI, the windows and the note, then tab
 lrow = lambda case, seed, V: {"case": case, "seed": seed, "V_m_s": V, "n_in_roi": 5925.4, "feed_kg_s": 0.8722, "requested_feed_kg_s": 1.2}
 ll = sr.liggghts_lines({"roi_mm": [35, 65], "from_s": 0.09, "rows": [
     lrow("sensitivity_check_inlet_rate_d_plus20", 1, 1.0264), lrow("sensitivity_check_inlet_rate_control", 1, 1.0333),
-    lrow("sensitivity_check_inlet_rate_control", 2, 2.0)]})
-check("liggghts_lines: the change against the same seed's LIGGGHTS control, the thesis's beside it, feeds delivered / asked",
-      ll[5] == "| control | 1 | 1.0333 |  |  | 0.872 / 1.200 | 5925 |" and ll[6].startswith("| control | 2 | 2.0000 |")
-      and ll[7] == "| d_plus20 | 1 | 1.0264 | -0.67% | +4.00% | 0.872 / 1.200 | 5925 |"
-      and any("**In LIGGGHTS 3.8**" in l and "[35, 65] mm from 0.09 s" in l for l in ll)
+    lrow("sensitivity_check_inlet_rate_control", 2, 2.0)],
+    "more": {"drop": {"from_s": 0.24, "rows": [lrow("sensitivity_check_inlet_drop_d_plus20", 1, 0.99), lrow("sensitivity_check_inlet_drop_control", 1, 1.0)]}}})
+check("liggghts_lines: the change against the same inlet's and seed's LIGGGHTS control, the thesis's beside it, feeds delivered / asked",
+      ll[5] == "| rate | control | 1 | 1.0333 |  |  | 0.872 / 1.200 | 5925 |" and ll[6].startswith("| rate | control | 2 | 2.0000 |")
+      and ll[7] == "| rate | d_plus20 | 1 | 1.0264 | -0.67% | +4.00% | 0.872 / 1.200 | 5925 |"
+      and ll[8].startswith("| drop | control | 1 | 1.0000 |  |") and ll[9].startswith("| drop | d_plus20 | 1 | 0.9900 | -1.00% |")
+      and any("**In LIGGGHTS 3.8**" in l and "[35, 65] mm from 0.09 s; drop: from 0.24 s)" in l for l in ll)
       and sr.liggghts_lines(None) == [] and sr.liggghts_lines({"rows": []}) == [])
 
 if failures:
