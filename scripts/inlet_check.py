@@ -19,13 +19,14 @@ same window (kg/s, from timeseries.csv, scaled to the thesis's 80 mm width), and
 inlet still owed at the end (summary.json, kg). Per inlet and variant: V over seeds and the change
 against the same inlet's control, paired by seed (sensitivity_report.variant_stats).
 """
-import argparse, csv, json, os, re, sys
+import argparse, json, os, re, sys
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_series import TABLE_2_3  # noqa: E402
 from sensitivity_length import run_seed  # noqa: E402
 from sensitivity_report import variant_stats  # noqa: E402
 from wall_check import read_run, window_stats  # noqa: E402
+from window_rates import read_series  # noqa: E402
 
 THESIS_WIDTH_M = 0.080  # Table 2.3's plane is 80 mm wide (section 2.3.3)
 INLETS = ("box", "rate", "drop")
@@ -53,14 +54,11 @@ def window_rate(t, m, t0, t1):
 
 
 def feed_rates(run_dir, t0, t1, width_m):
-    """(feed, outflow) over [t0, t1] (s) from RUN/timeseries.csv, kg/s scaled from the strip's
-    WIDTH_M (m) to the thesis's 80 mm."""
-    with open(os.path.join(run_dir, "timeseries.csv"), newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    t = [float(r["t_s"]) for r in rows]
+    """(feed, outflow) over [t0, t1] (s) from RUN/timeseries.csv (window_rates.read_series), kg/s
+    scaled from the strip's WIDTH_M (m) to the thesis's 80 mm."""
+    t, m_in, m_out = read_series(os.path.join(run_dir, "timeseries.csv"))
     scale = THESIS_WIDTH_M / width_m
-    fin = window_rate(t, [float(r["mass_in_kg"]) for r in rows], t0, t1)
-    fout = window_rate(t, [float(r["mass_out_kg"]) for r in rows], t0, t1)
+    fin, fout = window_rate(t, m_in, t0, t1), window_rate(t, m_out, t0, t1)
     return (None if fin is None else fin * scale), (None if fout is None else fout * scale)
 
 

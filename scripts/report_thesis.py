@@ -76,11 +76,11 @@ if sens:
     # The longer-plane checks (docs/cases/sensitivity.md, sessions 32-33), written by scripts/sensitivity_length.py.
     l320 = sensitivity_report.load_length_checks(OUT)
     # The side-wall check (docs/cases/sensitivity.md, session 33), written by scripts/wall_check.py --json.
-    walls = sensitivity_report.load_walls_check(OUT)
+    walls = sensitivity_report.load_check(OUT, sensitivity_report.WALLS_CHECK)
     # The inlet check (docs/cases/sensitivity.md, session 34), written by scripts/inlet_check.py --json.
-    inlet = sensitivity_report.load_inlet_check(OUT)
+    inlet = sensitivity_report.load_check(OUT, sensitivity_report.INLET_CHECK)
     # The quick strip in LIGGGHTS 3.8 (session 34), written by scripts/liggghts_sensitivity.py --analyse --json.
-    liggghts = sensitivity_report.load_liggghts_check(OUT)
+    liggghts = sensitivity_report.load_check(OUT, sensitivity_report.LIGGGHTS_CHECK)
     rec[sensitivity_report.SECTION_KEY] = {"runs": args.sensitivity, "roi_m": args.roi, "from_s": args.t0,
                                            "figure": "table2_3_sensitivity_quick.png" if has_fig else None}
     lines += sensitivity_report.section_lines(rec, args.sensitivity, args.roi[0], args.roi[1], args.t0, l140, e100,

@@ -157,9 +157,9 @@ def length_lines(checks, rec=None):
 WALLS_CHECK = "sensitivity_check_walls.json"  # the side-wall check's record (scripts/wall_check.py --json), beside the report
 
 
-def load_walls_check(out_dir):
-    """The side-wall check's record in OUT_DIR (WALLS_CHECK), or None."""
-    p = os.path.join(out_dir, WALLS_CHECK)
+def load_check(out_dir, name):
+    """A check's record NAME (WALLS_CHECK, INLET_CHECK, LIGGGHTS_CHECK) in OUT_DIR, or None."""
+    p = os.path.join(out_dir, name)
     return json.load(open(p)) if os.path.exists(p) else None
 
 
@@ -179,12 +179,6 @@ def walls_lines(record):
 INLET_CHECK = "sensitivity_check_inlet.json"  # the inlet check's record (scripts/inlet_check.py --json), beside the report
 
 
-def load_inlet_check(out_dir):
-    """The inlet check's record in OUT_DIR (INLET_CHECK), or None."""
-    p = os.path.join(out_dir, INLET_CHECK)
-    return json.load(open(p)) if os.path.exists(p) else None
-
-
 def inlet_lines(record):
     """The inlet check (docs/cases/sensitivity.md, session 34) from its record, as
     scripts/inlet_check.py --json writes it: per inlet (box, fixed-rate box, falling stream) and
@@ -201,12 +195,6 @@ def inlet_lines(record):
 
 
 LIGGGHTS_CHECK = "sensitivity_check_liggghts.json"  # the LIGGGHTS runs' record (scripts/liggghts_sensitivity.py --analyse --json)
-
-
-def load_liggghts_check(out_dir):
-    """The LIGGGHTS cross-check's record in OUT_DIR (LIGGGHTS_CHECK), or None."""
-    p = os.path.join(out_dir, LIGGGHTS_CHECK)
-    return json.load(open(p)) if os.path.exists(p) else None
 
 
 def liggghts_lines(record):

@@ -53,8 +53,8 @@ for k in ("L140", "E100"):
     checks[k] = json.load(open(p)) if os.path.exists(p) else None
 section = [SECTION_TITLE, ""] + sr.section_lines(rec, meta["runs"], meta["roi_m"][0], meta["roi_m"][1], meta["from_s"],
                                                  checks["L140"], checks["E100"], meta.get("figure"),
-                                                 sr.load_length_checks(out_dir), sr.load_walls_check(out_dir),
-                                                 sr.load_inlet_check(out_dir), sr.load_liggghts_check(out_dir))
+                                                 sr.load_length_checks(out_dir), sr.load_check(out_dir, sr.WALLS_CHECK),
+                                                 sr.load_check(out_dir, sr.INLET_CHECK), sr.load_check(out_dir, sr.LIGGGHTS_CHECK))
 ok, msg = rewrite_heading_section(args.report, SECTION_TITLE, section, "Table 2.3", args.check)
 print(msg)
 sys.exit(0 if ok else 1)
