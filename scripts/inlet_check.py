@@ -5,11 +5,14 @@ as "a continuous stream above the incline" (section 2.3.3) and gives no geometry
 inlets, cases/sensitivity/make_cases.py:
   box   the study's own quick case: a box topped up to phi = 0.524 every 10 ms (the flow sets the feed)
   rate  the same box at 1 m/s fed the fixed 1.20 kg/s (scaled to the strip; [[insert]] mass_rate_kg_s)
-  drop  the fixed rate from a box 1.5-9.5 mm above the plane, falling onto it at 1 m/s, at rest
+  drop  the fixed rate from a box 22-30 mm above the plane, falling onto it at 1 m/s, at rest
         along the slope
+  dropn the falling stream fed the control's particle-number rate (session 35): the mass rate
+        scales as (d_p / 500 um)^3, as an inlet set in particles per second would; its variants
+        are paired with the drop control (at 500 um the two inlets are the same)
 
   inlet_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s box=0.09 rate=0.09 drop=0.24]
-                 [--to-s drop=0.32] [--about TEXT] [--json OUT]
+                 [--to-s drop=0.32 dropn=0.32] [--about TEXT] [--json OUT]
 
 Each RUN is a completed run directory of quick_<variant>.toml or check_inlet_<inlet>_<variant>.toml
 (its case.toml names both; its seed is read from its snapshots). Per run: V, Table 2.3's observable
@@ -29,14 +32,17 @@ from wall_check import read_run, window_stats  # noqa: E402
 from window_rates import read_series  # noqa: E402
 
 THESIS_WIDTH_M = 0.080  # Table 2.3's plane is 80 mm wide (section 2.3.3)
-INLETS = ("box", "rate", "drop")
+INLETS = ("box", "rate", "drop", "dropn")
+# An inlet whose control is another inlet's: the number-rate falling stream at 500 um is the drop
+# inlet (same mass rate), so its variants are paired with the drop control runs.
+CONTROL_INLET = {"dropn": "drop"}
 
 
 def inlet_and_variant(case_name):
-    """('box' | 'rate' | 'drop', variant) from a sensitivity case's run name:
+    """('box' | 'rate' | 'drop' | 'dropn', variant) from a sensitivity case's run name:
     'sensitivity_quick_d_plus20' -> ('box', 'd_plus20'), 'sensitivity_check_inlet_drop_control' ->
     ('drop', 'control'); None for any other case."""
-    m = re.fullmatch(r"sensitivity_(?:quick|check_inlet_(rate|drop))_(\w+)", case_name)
+    m = re.fullmatch(r"sensitivity_(?:quick|check_inlet_(rate|dropn|drop))_(\w+)", case_name)
     if not m:
         return None
     return (m.group(1) or "box"), m.group(2)
@@ -65,13 +71,15 @@ def feed_rates(run_dir, t0, t1, width_m):
 def summarise(rows):
     """{inlet: {variant: {per_seed_V_m_s, V_m_s, change_pct, change_se_pct, feed_kg_s [mean, sd, n],
     thesis_change_pct}}} from main()'s rows; a variant's change is paired by seed with the same
-    inlet's control (seeds without a control run are left out of it)."""
+    inlet's control, or for an inlet in CONTROL_INLET with that inlet's control (seeds without a
+    control run are left out of it)."""
     out = {}
     for r in rows:
         out.setdefault(r["inlet"], {}).setdefault(r["variant"], []).append(r)
     res = {}
     for inlet, by_var in out.items():
-        ctrl = {r["seed"]: r["V_m_s"] for r in by_var.get("control", [])}
+        ctrl_rows = by_var.get("control") or out.get(CONTROL_INLET.get(inlet), {}).get("control", [])
+        ctrl = {r["seed"]: r["V_m_s"] for r in ctrl_rows}
         res[inlet] = {}
         for v, rs in by_var.items():
             V = {r["seed"]: r["V_m_s"] for r in rs}
@@ -109,7 +117,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--roi-mm", nargs=2, type=float, default=[35.0, 65.0])
-    ap.add_argument("--from-s", nargs="+", default=["box=0.09", "rate=0.09", "drop=0.24"],
+    ap.add_argument("--from-s", nargs="+", default=["box=0.09", "rate=0.09", "drop=0.24", "dropn=0.24"],
                     help="window start per inlet, INLET=SECONDS")
     ap.add_argument("--to-s", nargs="+", default=[], help="window end per inlet, INLET=SECONDS (default: the run's end)")
     ap.add_argument("--about", help="recorded: a note on the runs (their build)")

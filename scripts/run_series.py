@@ -9,6 +9,24 @@ TABLE_2_3 = {  # Table 2.3, variant: (thesis mean velocity V in m/s, its change 
     "e_plus20": (0.798, -0.418), "e_minus20": (0.809, 0.955), "d_plus20": (0.833, 4.00), "d_minus20": (0.789, -1.55),
 }
 # Table 2.3 lists E = 101 GPa for "+20%" (90 x 1.2 = 108) and d_p = 600/400 um for +-20%: see docs.
+
+
+def table_2_3_printed_changes_off(table=TABLE_2_3, v_half_ulp=0.0005, change_half_ulp_pct=0.005):
+    """Table 2.3's rows whose printed change cannot follow from its printed V's: {variant: (printed
+    change %, [lo, hi] %)}, [lo, hi] being V / V_control - 1 over the V's rounding intervals
+    (+-V_HALF_ULP m/s, the table's 3 decimals), the printed change allowed +-CHANGE_HALF_ULP_PCT
+    (percentage points: the table prints 2 or 3 decimals). One row fails (docs/materials.md, item 9):
+    mu_s +20%, printed -5.39% with V = 0.785 m/s, which is -1.87% to -2.12% of 0.801."""
+    vc = table["control"][0]
+    off = {}
+    for name, (v, ch) in table.items():
+        if name == "control":
+            continue
+        lo = 100.0 * ((v - v_half_ulp) / (vc + v_half_ulp) - 1.0)
+        hi = 100.0 * ((v + v_half_ulp) / (vc - v_half_ulp) - 1.0)
+        if not (lo - change_half_ulp_pct <= ch <= hi + change_half_ulp_pct):
+            off[name] = (ch, [lo, hi])
+    return off
 # The thesis's Chapter 3 numbers the report compares with (half width, as printed).
 TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.88, -22.1), 800: (3.94, -30.4)}  # T C: (beta_1 g/s, beta_0 g)
 TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}  # T C: (t_s s, inlet-outlet difference %)

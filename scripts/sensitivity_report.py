@@ -15,7 +15,7 @@ paired by seed (run_series.paired_change_pct). Units: V and its spreads in m/s, 
 import json, os, sys
 import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import TABLE_2_3, mean_sd, sensitivity_seeds, paired_change_pct, stiffness_check_lines  # noqa: E402
+from run_series import TABLE_2_3, table_2_3_printed_changes_off, mean_sd, sensitivity_seeds, paired_change_pct, stiffness_check_lines  # noqa: E402
 
 ABOUT_KEY = "_about"  # a record's note on the runs it was made from (not a variant)
 SECTION_KEY = "_section"  # a record's {"runs", "roi_m", "from_s", "figure"}: what section_lines needs besides the numbers
@@ -190,7 +190,9 @@ def inlet_lines(record):
     to = record.get("to_s", {})
     win = ", ".join(f"{k} from {v:g}" + (f" to {to[k]:g}" if k in to else "") + " s" for k, v in record.get("from_s", {}).items())
     return ["", f"**Other inlets** (the quick case fed at the fixed 1.20 kg/s (scaled to the strip) from the same box, "
-            f"'rate', or from a stream falling onto the plane, 'drop'; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
+            f"'rate', or from a stream falling onto the plane, 'drop'"
+            + ("; 'dropn': that stream fed the control's particle-number rate, so the mass rate scales as d_p^3, "
+               "its variants paired with the drop control" if "dropn" in record["summary"] else "") + f"; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
             + (f"; {record[ABOUT_KEY]}" if record.get(ABOUT_KEY) else "") + "):", ""] + table_lines(record["summary"]) + [""]
 
 
@@ -205,19 +207,23 @@ def liggghts_lines(record):
     control of the same inlet and seed, with Table 2.3's change."""
     if not record or not record.get("rows"):
         return []
-    from inlet_check import inlet_and_variant
+    from inlet_check import inlet_and_variant, CONTROL_INLET
     rows = []
     for r in record.get("rows", []) + [dict(x, _from=k) for k, v in record.get("more", {}).items() for x in v.get("rows", [])]:
         iv = inlet_and_variant(r["case"])
         rows.append(dict(r, inlet=iv[0] if iv else "-", variant=iv[1] if iv else r["case"]))
     ctrl = {(r["inlet"], r["seed"]): r["V_m_s"] for r in rows if r["variant"] == "control"}
+    for (inlet, seed), v in list(ctrl.items()):  # an inlet paired with another's control (inlet_check.CONTROL_INLET)
+        for other, base in CONTROL_INLET.items():
+            if base == inlet:
+                ctrl.setdefault((other, seed), v)
     roi = record.get("roi_mm", [35, 65])
     more = "".join(f"; {k}: from {v.get('from_s', 0.09):g} s" for k, v in record.get("more", {}).items())
     out = ["", f"**In LIGGGHTS 3.8** (the fixed-rate quick cases, check_inlet_*, run by scripts/liggghts_sensitivity.py; "
            f"V in x in [{roi[0]:g}, {roi[1]:g}] mm from {record.get('from_s', 0.09):g} s{more}):", "",
            "| inlet | variant | seed | V, m/s | change vs LIGGGHTS control, same inlet and seed | thesis change | feed delivered / asked, kg/s for 80 mm | particles in ROI |",
            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    order = {"rate": 0, "drop": 1}
+    order = {"rate": 0, "drop": 1, "dropn": 2}
     for r in sorted(rows, key=lambda r: (order.get(r["inlet"], 2), r["variant"] != "control", r["variant"], r["seed"])):
         c = ctrl.get((r["inlet"], r["seed"]))
         ch = "" if r["variant"] == "control" or not c else f"{100.0 * (r['V_m_s'] / c - 1.0):+.2f}%"
@@ -271,6 +277,13 @@ def section_lines(rec, runs_label, x0, x1, t0, l140=None, e100=None, figure_name
                   ", ".join(f"{k} {swing[k]:.2f}% ({th_swing[k]:.2f}%)" for k in order) + ".",
                   "Thesis: mu_s and d_p move V most; E, nu and e each less than about 1.2%. Here: the two largest are "
                   + " and ".join(order[:2]) + "; " + ", ".join(f"{k} {'<' if swing[k] < 1.2 else '>='} 1.2%" for k in ("E", "nu", "e") if k in swing) + "."]
+    # Table 2.3 against itself: a printed change its own V's cannot give (docs/materials.md, item 9).
+    off = table_2_3_printed_changes_off()
+    if off:
+        lines += ["", "Table 2.3 against itself: " + "; ".join(
+            f"{n} prints {ch:+.2f}% but its V, {TABLE_2_3[n][0]:.3f} m/s, is {lo:+.2f}% to {hi:+.2f}% of the control's "
+            f"{TABLE_2_3['control'][0]:.3f} (the V's rounding)" for n, (ch, (lo, hi)) in off.items())
+            + ". The table above keeps the printed change; which of the two is the typo the text does not say."]
     if figure_name:
         lines += ["", f"![Table 2.3: control ROI speed against time, and the changes]({figure_name})"]
     lines += ["", "Per seed V, m/s (window sd over the snapshots in brackets): " + "; ".join(

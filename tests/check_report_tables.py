@@ -384,14 +384,26 @@ check("length_lines: each record's largest |binned change| with its bin",
       any("mu_s_plus20 -4.00% in x in [100, 200] mm (of 3 bins); d_plus20 -0.70% in x in [200, 300] mm" in l for l in ll))
 check("length_lines: nothing without regions", sr.length_lines([{"from_s": 0.3, "to_s": 0.4}]) == [] and sr.length_lines(None) == [])
 
+# Table 2.3 against itself: only mu_s +20% (-5.39% printed, V 0.785 of 0.801 is -2.0%) fails; a
+# change at the edge of the V's rounding passes, one just past it fails.
+off = rs.table_2_3_printed_changes_off()
+check("table_2_3_printed_changes_off: the thesis's table fails on mu_s_plus20 alone, at -1.87% to -2.12%",
+      list(off) == ["mu_s_plus20"] and off["mu_s_plus20"][0] == -5.39
+      and np.allclose(off["mu_s_plus20"][1], [100 * (0.7845 / 0.8015 - 1), 100 * (0.7855 / 0.8005 - 1)]))
+edge = 100 * (1.0105 / 0.9995 - 1)  # V 1.010 against 1.000: the largest change the rounding allows
+check("table_2_3_printed_changes_off: within the rounding passes, 0.01 points past it fails",
+      rs.table_2_3_printed_changes_off({"control": (1.0, 0.0), "a": (1.010, edge)}) == {}
+      and list(rs.table_2_3_printed_changes_off({"control": (1.0, 0.0), "a": (1.010, edge + 0.01)})) == ["a"])
+
 # inlet_check (the inlet check): the inlet and variant from the case names; a window's rate from the
 # rows nearest its ends only; the change paired by seed against the same inlet's control (a seed
 # without a control run, and another inlet's control, left out); the feed's mean over seeds.
 import inlet_check as ic
 check("inlet_and_variant: box from the quick case, rate/drop from the check cases, None otherwise",
       [ic.inlet_and_variant(c) for c in ("sensitivity_quick_d_plus20", "sensitivity_check_inlet_drop_mu_s_minus20",
-                                          "sensitivity_check_inlet_rate_control", "sensitivity_check_walls_W8_control")]
-      == [("box", "d_plus20"), ("drop", "mu_s_minus20"), ("rate", "control"), None])
+                                          "sensitivity_check_inlet_rate_control", "sensitivity_check_walls_W8_control",
+                                          "sensitivity_check_inlet_dropn_d_minus20")]
+      == [("box", "d_plus20"), ("drop", "mu_s_minus20"), ("rate", "control"), None, ("dropn", "d_minus20")])
 check("window_rate: (m(t1) - m(t0)) / (t1 - t0) over the rows in the window; None for one row",
       np.isclose(ic.window_rate([0.0, 0.1, 0.2, 0.3], [0.0, 5.0, 6.0, 8.0], 0.1, 0.3), 15.0)
       and ic.window_rate([0.0, 0.1], [0.0, 1.0], 0.05, 0.1) is None)
@@ -403,6 +415,12 @@ check("summarise: paired by seed with the same inlet's control (+5% and -5%: mea
       ch is not None and ch[2] == 2 and abs(ch[0]) < 1e-9 and np.isclose(ch[1], 50 ** 0.5)
       and isum["drop"]["d_plus20"]["thesis_change_pct"] == 4.0 and isum["drop"]["control"]["change_pct"] is None
       and np.isclose(isum["drop"]["control"]["feed_kg_s"][0], 1.1) and isum["box"]["control"]["feed_kg_s"][1] is None)
+nsum = ic.summarise([irow("drop", "control", 1, 1.0, 1.2), irow("drop", "control", 2, 0.8, 1.0), irow("dropn", "d_plus20", 1, 1.1, 2.07),
+                     irow("dropn", "d_plus20", 2, 0.84, 2.07), irow("rate", "d_plus20", 1, 2.0, 1.2)])
+nch = nsum["dropn"]["d_plus20"]["change_pct"]
+check("summarise: the number-rate stream (dropn) paired with the drop control (+10% and +5%); no other inlet borrows it",
+      nch is not None and nch[2] == 2 and np.isclose(nch[0], 7.5) and "control" not in nsum["dropn"]
+      and nsum["rate"]["d_plus20"]["change_pct"] is None)
 itl = ic.table_lines(isum)
 check("table_lines: box before drop, the control first, the paired change with its seeds",
       [l.split(" | ")[0:2] for l in itl[2:]] == [["| box", "control"], ["| drop", "control"], ["| drop", "d_plus20"]]

@@ -37,7 +37,8 @@ VARIANTS = [("control", {})] + [
 def write(fid, name, over, wall_width=None, inlet="box"):
     """wall_width (m): None for the study's own cases; otherwise a quick case walled at 0 and
     wall_width in y, written as check_walls_W<mm>_<name>.toml. inlet: "box" (the study's own),
-    or "rate" / "drop" for a quick case written as check_inlet_<inlet>_<name>.toml."""
+    or "rate" / "drop" for a quick case written as check_inlet_<inlet>_<name>.toml; "dropn" is
+    the drop inlet fed the control's particle-number rate instead of its mass rate."""
     p = dict(CONTROL, **over)
     quick = fid != "full"
     walled = (not quick) or wall_width is not None
@@ -56,6 +57,12 @@ def write(fid, name, over, wall_width=None, inlet="box"):
         stem, what = f"check_inlet_{inlet}_{name}", f"quick with the '{inlet}' inlet"
     # Table 2.3's 1.20 kg/s over the 80 mm width, scaled to this strip's (kg/s).
     mass_rate = 1.20 * width / 0.080
+    if inlet == "dropn":
+        # The thesis specifies "an initial mass flow rate of 1.20 kg/s" (section 2.3.3) for the
+        # control. An inlet set as a particle rate (LIGGGHTS insert/rate/region nparticles ...
+        # particlerate, fixed from the control's mass rate) keeps the number per second when d_p
+        # changes, so the mass rate scales as (d_p / 500 um)^3: x1.728 at 600 um, x0.512 at 400 um.
+        mass_rate *= (p["d"] / CONTROL["d"]) ** 3
     L = [f"# Table 2.3 sensitivity study, {what}: {name}. Written by make_cases.py.",
          "[run]", f'name = "sensitivity_{stem}"', f"duration_s = {(0.32 if inlet == 'drop' else 0.16) if quick else 3.0}",
          f"dt_s = {1.25e-6 if quick else 2e-8}", "seed = 1",
@@ -82,7 +89,7 @@ def write(fid, name, over, wall_width=None, inlet="box"):
         # while the flow carries the feed away: the summary's insert_inlet_stream_mass_behind_kg).
         L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
               "phi = 0.6", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01", f"mass_rate_kg_s = {mass_rate:.6g}"]
-    elif inlet == "drop":
+    elif inlet in ("drop", "dropn"):
         # A stream falling onto the plane at 1 m/s (normal to it), at rest along the slope, from a
         # box 22-30 mm above it: a first try at 1.5-9.5 mm was buried by the bed it fed (the flow,
         # starting from rest at mu_s = tan 31 deg, piles up near the inlet: 10 of 14 g owed by
@@ -113,3 +120,8 @@ for inlet in ("rate", "drop"):
     for name, over in VARIANTS:
         if name in ("control", "mu_s_minus20", "d_plus20", "d_minus20"):
             write("quick", name, over, inlet=inlet)
+# Session 35: the falling stream fed a fixed particle-number rate (its control is the drop
+# control: at 500 um the two rates are the same), for the two d_p variants.
+for name, over in VARIANTS:
+    if name in ("d_plus20", "d_minus20"):
+        write("quick", name, over, inlet="dropn")
