@@ -7,9 +7,9 @@ inlets, cases/sensitivity/make_cases.py:
   rate  the same box at 1 m/s fed the fixed 1.20 kg/s (scaled to the strip; [[insert]] mass_rate_kg_s)
   drop  the fixed rate from a box 22-30 mm above the plane, falling onto it at 1 m/s, at rest
         along the slope
-  dropn the falling stream fed the control's particle-number rate (session 35): the mass rate
-        scales as (d_p / 500 um)^3, as an inlet set in particles per second would; its variants
-        are paired with the drop control (at 500 um the two inlets are the same)
+  dropn a falling stream (from 26-34 mm at 1.2 m/s, 26 mm long) fed the control's particle-number
+        rate (session 35): the mass rate scales as (d_p / 500 um)^3, as an inlet set in particles
+        per second would
 
   inlet_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s box=0.09 rate=0.09 drop=0.24]
                  [--to-s drop=0.32 dropn=0.32] [--about TEXT] [--json OUT]
@@ -33,9 +33,6 @@ from window_rates import read_series  # noqa: E402
 
 THESIS_WIDTH_M = 0.080  # Table 2.3's plane is 80 mm wide (section 2.3.3)
 INLETS = ("box", "rate", "drop", "dropn")
-# An inlet whose control is another inlet's: the number-rate falling stream at 500 um is the drop
-# inlet (same mass rate), so its variants are paired with the drop control runs.
-CONTROL_INLET = {"dropn": "drop"}
 
 
 def inlet_and_variant(case_name):
@@ -71,15 +68,13 @@ def feed_rates(run_dir, t0, t1, width_m):
 def summarise(rows):
     """{inlet: {variant: {per_seed_V_m_s, V_m_s, change_pct, change_se_pct, feed_kg_s [mean, sd, n],
     thesis_change_pct}}} from main()'s rows; a variant's change is paired by seed with the same
-    inlet's control, or for an inlet in CONTROL_INLET with that inlet's control (seeds without a
-    control run are left out of it)."""
+    inlet's control (seeds without a control run are left out of it)."""
     out = {}
     for r in rows:
         out.setdefault(r["inlet"], {}).setdefault(r["variant"], []).append(r)
     res = {}
     for inlet, by_var in out.items():
-        ctrl_rows = by_var.get("control") or out.get(CONTROL_INLET.get(inlet), {}).get("control", [])
-        ctrl = {r["seed"]: r["V_m_s"] for r in ctrl_rows}
+        ctrl = {r["seed"]: r["V_m_s"] for r in by_var.get("control", [])}
         res[inlet] = {}
         for v, rs in by_var.items():
             V = {r["seed"]: r["V_m_s"] for r in rs}

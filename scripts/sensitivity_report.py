@@ -191,8 +191,8 @@ def inlet_lines(record):
     win = ", ".join(f"{k} from {v:g}" + (f" to {to[k]:g}" if k in to else "") + " s" for k, v in record.get("from_s", {}).items())
     return ["", f"**Other inlets** (the quick case fed at the fixed 1.20 kg/s (scaled to the strip) from the same box, "
             f"'rate', or from a stream falling onto the plane, 'drop'"
-            + ("; 'dropn': that stream fed the control's particle-number rate, so the mass rate scales as d_p^3, "
-               "its variants paired with the drop control" if "dropn" in record["summary"] else "") + f"; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
+            + ("; 'dropn': a falling stream fed the control's particle-number rate, so the mass rate scales as d_p^3"
+               if "dropn" in record["summary"] else "") + f"; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
             + (f"; {record[ABOUT_KEY]}" if record.get(ABOUT_KEY) else "") + "):", ""] + table_lines(record["summary"]) + [""]
 
 
@@ -207,16 +207,12 @@ def liggghts_lines(record):
     control of the same inlet and seed, with Table 2.3's change."""
     if not record or not record.get("rows"):
         return []
-    from inlet_check import inlet_and_variant, CONTROL_INLET
+    from inlet_check import inlet_and_variant
     rows = []
     for r in record.get("rows", []) + [dict(x, _from=k) for k, v in record.get("more", {}).items() for x in v.get("rows", [])]:
         iv = inlet_and_variant(r["case"])
         rows.append(dict(r, inlet=iv[0] if iv else "-", variant=iv[1] if iv else r["case"]))
     ctrl = {(r["inlet"], r["seed"]): r["V_m_s"] for r in rows if r["variant"] == "control"}
-    for (inlet, seed), v in list(ctrl.items()):  # an inlet paired with another's control (inlet_check.CONTROL_INLET)
-        for other, base in CONTROL_INLET.items():
-            if base == inlet:
-                ctrl.setdefault((other, seed), v)
     roi = record.get("roi_mm", [35, 65])
     more = "".join(f"; {k}: from {v.get('from_s', 0.09):g} s" for k, v in record.get("more", {}).items())
     out = ["", f"**In LIGGGHTS 3.8** (the fixed-rate quick cases, check_inlet_*, run by scripts/liggghts_sensitivity.py; "

@@ -415,12 +415,6 @@ check("summarise: paired by seed with the same inlet's control (+5% and -5%: mea
       ch is not None and ch[2] == 2 and abs(ch[0]) < 1e-9 and np.isclose(ch[1], 50 ** 0.5)
       and isum["drop"]["d_plus20"]["thesis_change_pct"] == 4.0 and isum["drop"]["control"]["change_pct"] is None
       and np.isclose(isum["drop"]["control"]["feed_kg_s"][0], 1.1) and isum["box"]["control"]["feed_kg_s"][1] is None)
-nsum = ic.summarise([irow("drop", "control", 1, 1.0, 1.2), irow("drop", "control", 2, 0.8, 1.0), irow("dropn", "d_plus20", 1, 1.1, 2.07),
-                     irow("dropn", "d_plus20", 2, 0.84, 2.07), irow("rate", "d_plus20", 1, 2.0, 1.2)])
-nch = nsum["dropn"]["d_plus20"]["change_pct"]
-check("summarise: the number-rate stream (dropn) paired with the drop control (+10% and +5%); no other inlet borrows it",
-      nch is not None and nch[2] == 2 and np.isclose(nch[0], 7.5) and "control" not in nsum["dropn"]
-      and nsum["rate"]["d_plus20"]["change_pct"] is None)
 itl = ic.table_lines(isum)
 check("table_lines: box before drop, the control first, the paired change with its seeds",
       [l.split(" | ")[0:2] for l in itl[2:]] == [["| box", "control"], ["| drop", "control"], ["| drop", "d_plus20"]]
