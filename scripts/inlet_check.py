@@ -7,11 +7,11 @@ inlets, cases/sensitivity/make_cases.py:
   rate  the same box at 1 m/s fed the fixed 1.20 kg/s (scaled to the strip; [[insert]] mass_rate_kg_s)
   drop  the fixed rate from a box 22-30 mm above the plane, falling onto it at 1 m/s, at rest
         along the slope
-  dropn a falling stream (from 26-34 mm at 1.2 m/s, 26 mm long) fed the control's particle-number
-        rate (session 35): the mass rate scales as (d_p / 500 um)^3, as an inlet set in particles
-        per second would
+  raten, dropn  the rate and drop inlets fed a fixed particle-number rate (session 35): the mass
+        rate scales as (d_p / 500 um)^3, as an inlet set in particles per second would; the
+        control at half the feed (0.60 kg/s), since neither inlet delivers 1.728 x 1.20 kg/s
 
-  inlet_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s box=0.09 rate=0.09 drop=0.24]
+  inlet_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s box=0.09 rate=0.09 drop=0.24 raten=0.09 dropn=0.24]
                  [--to-s drop=0.32 dropn=0.32] [--about TEXT] [--json OUT]
 
 Each RUN is a completed run directory of quick_<variant>.toml or check_inlet_<inlet>_<variant>.toml
@@ -32,14 +32,14 @@ from wall_check import read_run, window_stats  # noqa: E402
 from window_rates import read_series  # noqa: E402
 
 THESIS_WIDTH_M = 0.080  # Table 2.3's plane is 80 mm wide (section 2.3.3)
-INLETS = ("box", "rate", "drop", "dropn")
+INLETS = ("box", "rate", "drop", "raten", "dropn")
 
 
 def inlet_and_variant(case_name):
-    """('box' | 'rate' | 'drop' | 'dropn', variant) from a sensitivity case's run name:
+    """('box' | 'rate' | 'drop' | 'raten' | 'dropn', variant) from a sensitivity case's run name:
     'sensitivity_quick_d_plus20' -> ('box', 'd_plus20'), 'sensitivity_check_inlet_drop_control' ->
     ('drop', 'control'); None for any other case."""
-    m = re.fullmatch(r"sensitivity_(?:quick|check_inlet_(rate|dropn|drop))_(\w+)", case_name)
+    m = re.fullmatch(r"sensitivity_(?:quick|check_inlet_(raten|rate|dropn|drop))_(\w+)", case_name)
     if not m:
         return None
     return (m.group(1) or "box"), m.group(2)
@@ -112,7 +112,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--roi-mm", nargs=2, type=float, default=[35.0, 65.0])
-    ap.add_argument("--from-s", nargs="+", default=["box=0.09", "rate=0.09", "drop=0.24", "dropn=0.24"],
+    ap.add_argument("--from-s", nargs="+", default=["box=0.09", "rate=0.09", "drop=0.24", "raten=0.09", "dropn=0.24"],
                     help="window start per inlet, INLET=SECONDS")
     ap.add_argument("--to-s", nargs="+", default=[], help="window end per inlet, INLET=SECONDS (default: the run's end)")
     ap.add_argument("--about", help="recorded: a note on the runs (their build)")

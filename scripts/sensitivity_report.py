@@ -191,8 +191,8 @@ def inlet_lines(record):
     win = ", ".join(f"{k} from {v:g}" + (f" to {to[k]:g}" if k in to else "") + " s" for k, v in record.get("from_s", {}).items())
     return ["", f"**Other inlets** (the quick case fed at the fixed 1.20 kg/s (scaled to the strip) from the same box, "
             f"'rate', or from a stream falling onto the plane, 'drop'"
-            + ("; 'dropn': a falling stream fed the control's particle-number rate, so the mass rate scales as d_p^3"
-               if "dropn" in record["summary"] else "") + f"; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
+            + ("; 'raten' and 'dropn': those two inlets fed a fixed particle-number rate, the control's at half the feed "
+               "(0.60 kg/s), so the mass rate scales as d_p^3" if {"raten", "dropn"} & set(record["summary"]) else "") + f"; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
             + (f"; {record[ABOUT_KEY]}" if record.get(ABOUT_KEY) else "") + "):", ""] + table_lines(record["summary"]) + [""]
 
 
@@ -219,7 +219,7 @@ def liggghts_lines(record):
            f"V in x in [{roi[0]:g}, {roi[1]:g}] mm from {record.get('from_s', 0.09):g} s{more}):", "",
            "| inlet | variant | seed | V, m/s | change vs LIGGGHTS control, same inlet and seed | thesis change | feed delivered / asked, kg/s for 80 mm | particles in ROI |",
            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    order = {"rate": 0, "drop": 1, "dropn": 2}
+    order = {"rate": 0, "drop": 1, "raten": 2, "dropn": 3}
     for r in sorted(rows, key=lambda r: (order.get(r["inlet"], 2), r["variant"] != "control", r["variant"], r["seed"])):
         c = ctrl.get((r["inlet"], r["seed"]))
         ch = "" if r["variant"] == "control" or not c else f"{100.0 * (r['V_m_s'] / c - 1.0):+.2f}%"

@@ -402,8 +402,8 @@ import inlet_check as ic
 check("inlet_and_variant: box from the quick case, rate/drop from the check cases, None otherwise",
       [ic.inlet_and_variant(c) for c in ("sensitivity_quick_d_plus20", "sensitivity_check_inlet_drop_mu_s_minus20",
                                           "sensitivity_check_inlet_rate_control", "sensitivity_check_walls_W8_control",
-                                          "sensitivity_check_inlet_dropn_d_minus20")]
-      == [("box", "d_plus20"), ("drop", "mu_s_minus20"), ("rate", "control"), None, ("dropn", "d_minus20")])
+                                          "sensitivity_check_inlet_dropn_d_minus20", "sensitivity_check_inlet_raten_control")]
+      == [("box", "d_plus20"), ("drop", "mu_s_minus20"), ("rate", "control"), None, ("dropn", "d_minus20"), ("raten", "control")])
 check("window_rate: (m(t1) - m(t0)) / (t1 - t0) over the rows in the window; None for one row",
       np.isclose(ic.window_rate([0.0, 0.1, 0.2, 0.3], [0.0, 5.0, 6.0, 8.0], 0.1, 0.3), 15.0)
       and ic.window_rate([0.0, 0.1], [0.0, 1.0], 0.05, 0.1) is None)

@@ -37,8 +37,8 @@ VARIANTS = [("control", {})] + [
 def write(fid, name, over, wall_width=None, inlet="box"):
     """wall_width (m): None for the study's own cases; otherwise a quick case walled at 0 and
     wall_width in y, written as check_walls_W<mm>_<name>.toml. inlet: "box" (the study's own),
-    or "rate" / "drop" for a quick case written as check_inlet_<inlet>_<name>.toml; "dropn" is
-    a falling stream from higher up fed the control's particle-number rate instead of its mass rate."""
+    or "rate" / "drop" for a quick case written as check_inlet_<inlet>_<name>.toml; "raten" and
+    "dropn" are those inlets fed a fixed particle-number rate (the control's at half its feed)."""
     p = dict(CONTROL, **over)
     quick = fid != "full"
     walled = (not quick) or wall_width is not None
@@ -57,12 +57,17 @@ def write(fid, name, over, wall_width=None, inlet="box"):
         stem, what = f"check_inlet_{inlet}_{name}", f"quick with the '{inlet}' inlet"
     # Table 2.3's 1.20 kg/s over the 80 mm width, scaled to this strip's (kg/s).
     mass_rate = 1.20 * width / 0.080
-    if inlet == "dropn":
+    if inlet in ("raten", "dropn"):
         # The thesis specifies "an initial mass flow rate of 1.20 kg/s" (section 2.3.3) for the
         # control. An inlet set as a particle rate (LIGGGHTS insert/rate/region nparticles ...
         # particlerate, fixed from the control's mass rate) keeps the number per second when d_p
-        # changes, so the mass rate scales as (d_p / 500 um)^3: x1.728 at 600 um, x0.512 at 400 um.
-        mass_rate *= (p["d"] / CONTROL["d"]) ** 3
+        # changes, so the mass rate scales as (d_p / 500 um)^3: x1.728 at 600 um, x0.512 at
+        # 400 um. Neither inlet delivers 1.728 x 1.20 kg/s: the box at 1 m/s jams (asked 1.44 it
+        # gave 1.00), and under the falling stream, which starts at rest along the slope, the heap
+        # at the back wall grows into its box (a first 600 um run was owed 2.4 of 23.9 g by
+        # 0.23 s). So the number-rate sets run at half the feed: the control at 0.60 kg/s, 600 um
+        # at 1.037 and 400 um at 0.307, each inlet's own geometry and speed unchanged.
+        mass_rate *= 0.5 * (p["d"] / CONTROL["d"]) ** 3
     L = [f"# Table 2.3 sensitivity study, {what}: {name}. Written by make_cases.py.",
          "[run]", f'name = "sensitivity_{stem}"', f"duration_s = {(0.32 if inlet in ('drop', 'dropn') else 0.16) if quick else 3.0}",
          f"dt_s = {1.25e-6 if quick else 2e-8}", "seed = 1",
@@ -84,12 +89,12 @@ def write(fid, name, over, wall_width=None, inlet="box"):
     if inlet == "box":
         L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
               f"phi = {phi:.4f}", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01"]
-    elif inlet == "rate":
+    elif inlet in ("rate", "raten"):
         # The same box and speed, fed the fixed rate; phi = 0.6 is only the cap (never reached
         # while the flow carries the feed away: the summary's insert_inlet_stream_mass_behind_kg).
         L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.0005]", f"hi_m = [0.021, {width}, 0.009]",
               "phi = 0.6", "velocity_m_s = [1.0, 0.0, 0.0]", "period_s = 0.01", f"mass_rate_kg_s = {mass_rate:.6g}"]
-    elif inlet == "drop":
+    elif inlet in ("drop", "dropn"):
         # A stream falling onto the plane at 1 m/s (normal to it), at rest along the slope, from a
         # box 22-30 mm above it: a first try at 1.5-9.5 mm was buried by the bed it fed (the flow,
         # starting from rest at mu_s = tan 31 deg, piles up near the inlet: 10 of 14 g owed by
@@ -97,18 +102,6 @@ def write(fid, name, over, wall_width=None, inlet="box"):
         # the stream holds phi of about 0.23 there; every 2 ms adds 0.06 of it (0.6 is the cap).
         L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.022]", f"hi_m = [0.021, {width}, 0.030]",
               "phi = 0.6", "velocity_m_s = [0.0, 0.0, -1.0]", "period_s = 0.002", f"mass_rate_kg_s = {mass_rate:.6g}"]
-    elif inlet == "dropn":
-        # A falling stream from a box 26-34 mm above the plane and 26 mm long, starting at
-        # 1.2 m/s. At 1.728 times the control's mass rate (600 um) a bed moving at the drop
-        # control's 0.66 m/s would be about 21 mm deep near the inlet, into the drop inlet's 22-30 mm
-        # box (a first 600 um run there was owed 5.1 of 16.6 g by 0.16 s), and its stream would
-        # hold phi = mdot / (rho v A) of about 0.40, past what random addition packs; here 0.26.
-        # A faster start is not open at E/1000: from 40-48 mm at 2 m/s (2.2 m/s at the plane) the
-        # first impacts pressed 5.05% of a radius into the bed at 19 ms and stopped the run. It
-        # meets the plane at about 1.4 m/s instead of the drop inlet's 1.2, so the number-rate set
-        # has its own control.
-        L += ["[[insert]]", 'name = "inlet_stream"', f"lo_m = [0.001, 0.0, 0.026]", f"hi_m = [0.027, {width}, 0.034]",
-              "phi = 0.6", "velocity_m_s = [0.0, 0.0, -1.2]", "period_s = 0.002", f"mass_rate_kg_s = {mass_rate:.6g}"]
     else:
         raise ValueError(f"unknown inlet {inlet!r}")
     L += ['material = "sens_particle"', f"diameter_m = {p['d']:.6g}",
@@ -132,8 +125,8 @@ for inlet in ("rate", "drop"):
     for name, over in VARIANTS:
         if name in ("control", "mu_s_minus20", "d_plus20", "d_minus20"):
             write("quick", name, over, inlet=inlet)
-# Session 35: a falling stream fed a fixed particle-number rate, for the control and the two d_p
-# variants.
-for name, over in VARIANTS:
-    if name in ("control", "d_plus20", "d_minus20"):
-        write("quick", name, over, inlet="dropn")
+# Session 35: both inlets fed a fixed particle-number rate, for the control and the two d_p variants.
+for inlet in ("raten", "dropn"):
+    for name, over in VARIANTS:
+        if name in ("control", "d_plus20", "d_minus20"):
+            write("quick", name, over, inlet=inlet)
