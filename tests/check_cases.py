@@ -13,9 +13,14 @@ usage: check_cases.py GRANSOL CASES_DIR WORK_DIR
    files are the generator's output: an edit by hand, or a generator change whose output was not
    committed, fails here.
 
+3. The number-rate inlet cases (cases/sensitivity/check_inlet_{raten,dropn}_*, session 35) are fed
+   a fixed particle-number rate: mass_rate_kg_s / m_p is the same for every size in a set, and it
+   is the control's half feed (0.60 kg/s over 80 mm, scaled to the strip) at 500 um.
+
 Prints "all case checks passed" at the end; any failure is listed and the exit status is 1.
 """
 import filecmp
+import math
 import os
 import re
 import shutil
@@ -34,6 +39,33 @@ def run_cases(cases_dir):
                 if re.search(r"^\[run\]\s*$", fh.read(), re.M):
                     out.append(path)
     return sorted(out)
+
+
+def number_rate_failures(sens_dir):
+    """Check 3: per number-rate set, each case's particles per second (mass_rate_kg_s over one
+    sphere's mass), against the control's half feed."""
+    import tomllib
+    out = []
+    for inlet in ("raten", "dropn"):
+        rates = {}
+        for v in ("control", "d_plus20", "d_minus20"):
+            path = os.path.join(sens_dir, f"check_inlet_{inlet}_{v}.toml")
+            if not os.path.exists(path):
+                out.append(f"{path} is missing")
+                continue
+            with open(path, "rb") as fh:
+                c = tomllib.load(fh)
+            ins, rho = c["insert"][0], c["materials"]["define"]["sens_particle"]["density_kg_m3"]
+            m_p = rho * math.pi / 6.0 * ins["diameter_m"] ** 3
+            width = c["domain"]["hi_m"][1] - c["domain"]["lo_m"][1]
+            rates[v] = (ins["mass_rate_kg_s"] / m_p, ins["mass_rate_kg_s"] * 0.080 / width)
+        if "control" in rates and not math.isclose(rates["control"][1], 0.60, rel_tol=1e-9):
+            out.append(f"{inlet}: the control is fed {rates['control'][1]:.4g} kg/s over 80 mm, not 0.60")
+        for v, (n, _) in rates.items():
+            if "control" in rates and not math.isclose(n, rates["control"][0], rel_tol=1e-5):
+                out.append(f"{inlet}_{v}: {n:.6g} particles/s against the control's {rates['control'][0]:.6g}")
+    print(f"number-rate inlets: {len(out)} failures")
+    return out
 
 
 def main():
@@ -76,6 +108,8 @@ def main():
         for f in differ:
             failures.append(f"{study}/{f} differs from what make_cases.py writes (regenerate it, or fix the generator)")
         print(f"{study}/make_cases.py: {len(after)} files written, {len(differ)} differ")
+
+    failures += number_rate_failures(os.path.join(cases_dir, "sensitivity"))
 
     for f in failures:
         print("FAIL:", f)
