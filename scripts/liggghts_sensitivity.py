@@ -9,8 +9,9 @@ links nor calls it, and CI does not install it (docs/dependencies.md).
   liggghts_sensitivity.py --analyse DIR [DIR ...] [--roi-mm 35 65] [--from-s 0.09] [--json OUT]
                           [--more NAME=JSON ...]
 
-CASE is a cases/sensitivity check_inlet_<rate|drop>_<variant>.toml (the quick strip fed a fixed
-mass rate).
+CASE is a cases/sensitivity check_inlet_<rate|drop|raten|dropn>_<variant>.toml (the quick strip
+fed a fixed mass rate; for the monodisperse number-rate sets, raten and dropn, that mass rate is
+their fixed particle rate times one sphere's mass, so massrate carries it).
 The LIGGGHTS input carries the case's physics one for one:
 - domain, incline (gravity tilted about y: g (sin a, 0, -cos a), as gransol's plane frame), periodic y;
 - the floor z = 0 and the back wall x = 0 (fix wall/gran, primitive planes, the particle-wall set);
