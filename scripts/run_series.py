@@ -27,6 +27,8 @@ def table_2_3_printed_changes_off(table=TABLE_2_3, v_half_ulp=0.0005, change_hal
         if not (lo - change_half_ulp_pct <= ch <= hi + change_half_ulp_pct):
             off[name] = (ch, [lo, hi])
     return off
+
+
 # The thesis's Chapter 3 numbers the report compares with (half width, as printed).
 TABLE_3_9 = {23: (6.34, -18.9), 200: (6.89, -13.3), 400: (7.33, -14.9), 600: (6.88, -22.1), 800: (3.94, -30.4)}  # T C: (beta_1 g/s, beta_0 g)
 TABLE_3_10 = {23: (10.0, -1.0), 200: (4.8, 2.3), 400: (4.1, 1.0), 600: (6.7, 0.1), 800: (15.3, 2.1)}  # T C: (t_s s, inlet-outlet difference %)

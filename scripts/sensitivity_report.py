@@ -220,7 +220,7 @@ def liggghts_lines(record):
            "| inlet | variant | seed | V, m/s | change vs LIGGGHTS control, same inlet and seed | thesis change | feed delivered / asked, kg/s for 80 mm | particles in ROI |",
            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     order = {"rate": 0, "drop": 1, "raten": 2, "dropn": 3}
-    for r in sorted(rows, key=lambda r: (order.get(r["inlet"], 2), r["variant"] != "control", r["variant"], r["seed"])):
+    for r in sorted(rows, key=lambda r: (order.get(r["inlet"], len(order)), r["variant"] != "control", r["variant"], r["seed"])):
         c = ctrl.get((r["inlet"], r["seed"]))
         ch = "" if r["variant"] == "control" or not c else f"{100.0 * (r['V_m_s'] / c - 1.0):+.2f}%"
         tc = TABLE_2_3.get(r["variant"], (None, None))[1] if r["variant"] != "control" else None

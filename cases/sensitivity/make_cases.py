@@ -64,8 +64,9 @@ def write(fid, name, over, wall_width=None, inlet="box"):
         # changes, so the mass rate scales as (d_p / 500 um)^3: x1.728 at 600 um, x0.512 at
         # 400 um. Neither inlet delivers 1.728 x 1.20 kg/s: the box at 1 m/s jams (asked 1.44 it
         # gave 1.00), and under the falling stream, which starts at rest along the slope, the heap
-        # at the back wall grows into its box (a first 600 um run was owed 2.4 of 23.9 g by
-        # 0.23 s). So the number-rate sets run at half the feed: the control at 0.60 kg/s, 600 um
+        # at the back wall grows into its box (600 um at 2.07 kg/s was owed 5.1 of 16.6 g by 0.16 s
+        # from this box, 2.4 of 23.9 g by 0.23 s from one 26-34 mm up; from 40-48 mm at 2 m/s the
+        # impacts overlapped 5% of a radius at E/1000). So the number-rate sets run at half the feed: the control at 0.60 kg/s, 600 um
         # at 1.037 and 400 um at 0.307, each inlet's own geometry and speed unchanged.
         mass_rate *= 0.5 * (p["d"] / CONTROL["d"]) ** 3
     L = [f"# Table 2.3 sensitivity study, {what}: {name}. Written by make_cases.py.",
