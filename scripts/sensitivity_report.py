@@ -179,6 +179,17 @@ def walls_lines(record):
 INLET_CHECK = "sensitivity_check_inlet.json"  # the inlet check's record (scripts/inlet_check.py --json), beside the report
 
 
+def number_rate_note(summary):
+    """The heading's words for the number-rate inlets (raten, dropn) of an inlet_check summary, with
+    their controls' feeds as recorded (kg/s for 80 mm); empty without them."""
+    feeds = {k: summary[k]["control"]["feed_kg_s"][0] for k in ("raten", "dropn")
+             if k in summary and (summary[k].get("control") or {}).get("feed_kg_s")}
+    if not feeds:
+        return ""
+    return ("; " + " and ".join(f"'{k}'" for k in feeds) + ": fed a fixed particle-number rate, so the mass rate scales as "
+            "d_p^3, the control's feed " + ", ".join(f"{v:.2f} kg/s ({k})" for k, v in feeds.items()))
+
+
 def inlet_lines(record):
     """The inlet check (docs/cases/sensitivity.md, session 34) from its record, as
     scripts/inlet_check.py --json writes it: per inlet (box, fixed-rate box, falling stream) and
@@ -191,8 +202,7 @@ def inlet_lines(record):
     win = ", ".join(f"{k} from {v:g}" + (f" to {to[k]:g}" if k in to else "") + " s" for k, v in record.get("from_s", {}).items())
     return ["", f"**Other inlets** (the quick case fed at the fixed 1.20 kg/s (scaled to the strip) from the same box, "
             f"'rate', or from a stream falling onto the plane, 'drop'"
-            + ("; 'raten' and 'dropn': those two inlets fed a fixed particle-number rate, the control's at half the feed "
-               "(0.60 kg/s), so the mass rate scales as d_p^3" if {"raten", "dropn"} & set(record["summary"]) else "") + f"; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
+            + number_rate_note(record["summary"]) + f"; V in x in [{roi[0]:g}, {roi[1]:g}] mm; windows {win}"
             + (f"; {record[ABOUT_KEY]}" if record.get(ABOUT_KEY) else "") + "):", ""] + table_lines(record["summary"]) + [""]
 
 
@@ -207,9 +217,9 @@ def liggghts_lines(record):
     control of the same inlet and seed, with Table 2.3's change."""
     if not record or not record.get("rows"):
         return []
-    from inlet_check import inlet_and_variant
+    from inlet_check import inlet_and_variant, INLETS
     rows = []
-    for r in record.get("rows", []) + [dict(x, _from=k) for k, v in record.get("more", {}).items() for x in v.get("rows", [])]:
+    for r in record["rows"] + [x for v in record.get("more", {}).values() for x in v.get("rows", [])]:
         iv = inlet_and_variant(r["case"])
         rows.append(dict(r, inlet=iv[0] if iv else "-", variant=iv[1] if iv else r["case"]))
     ctrl = {(r["inlet"], r["seed"]): r["V_m_s"] for r in rows if r["variant"] == "control"}
@@ -219,7 +229,7 @@ def liggghts_lines(record):
            f"V in x in [{roi[0]:g}, {roi[1]:g}] mm from {record.get('from_s', 0.09):g} s{more}):", "",
            "| inlet | variant | seed | V, m/s | change vs LIGGGHTS control, same inlet and seed | thesis change | feed delivered / asked, kg/s for 80 mm | particles in ROI |",
            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    order = {"rate": 0, "drop": 1, "raten": 2, "dropn": 3}
+    order = {k: i for i, k in enumerate(INLETS)}
     for r in sorted(rows, key=lambda r: (order.get(r["inlet"], len(order)), r["variant"] != "control", r["variant"], r["seed"])):
         c = ctrl.get((r["inlet"], r["seed"]))
         ch = "" if r["variant"] == "control" or not c else f"{100.0 * (r['V_m_s'] / c - 1.0):+.2f}%"

@@ -423,6 +423,10 @@ il = sr.inlet_lines({"roi_mm": [35, 65], "from_s": {"box": 0.09, "drop": 0.2}, "
 check("inlet_lines: the heading with the ROI, the windows and the note, then table_lines' table; nothing without a summary",
       any("**Other inlets**" in l and "[35, 65] mm; windows box from 0.09 s, drop from 0.2 to 0.32 s; b2):" in l for l in il)
       and all(l in il for l in itl) and sr.inlet_lines(None) == [] and sr.inlet_lines({"summary": {}}) == [])
+check("number_rate_note: the number-rate inlets' control feeds as recorded; empty without them",
+      sr.number_rate_note({"dropn": {"control": {"feed_kg_s": [0.6001, 0.0, 3]}}, "drop": {}})
+      == "; 'dropn': fed a fixed particle-number rate, so the mass rate scales as d_p^3, the control's feed 0.60 kg/s (dropn)"
+      and sr.number_rate_note(isum) == "")
 # liggghts_lines: each variant against the LIGGGHTS control of its own seed (not another seed's),
 # the control first, the feed delivered beside the one asked.
 lrow = lambda case, seed, V: {"case": case, "seed": seed, "V_m_s": V, "n_in_roi": 5925.4, "feed_kg_s": 0.8722, "requested_feed_kg_s": 1.2}
