@@ -40,6 +40,7 @@ import glob
 import json
 import math
 import os
+import re
 import sys
 import tomllib
 
@@ -427,7 +428,13 @@ def report_lines(doc):
     report's section can be checked against it without the runs: scripts/update_hopper_section.py)."""
     series, lead = doc["series"], doc["lead"]
     reached = ", ".join(f"{m.upper()} to t = {s['t_last_s']:.3f} s" for m, s in series.items())
-    lines = [f"Runs: {reached} (one seed each; the release lasts 5 s).", "", forms_line(series), ""]
+    seeds = doc.get("seeds")
+    if seeds and any(len(v) > 1 for v in seeds["seeds"].values()):
+        first = {m: os.path.basename(os.path.normpath(s["run"])) for m, s in series.items()}
+        lines = [f"Runs: {reached} in the detailed table ({', '.join(first.values())}); every seed's in the table over seeds "
+                 "below (the release lasts 5 s).", "", forms_line(series), ""]
+    else:
+        lines = [f"Runs: {reached} (one seed each; the release lasts 5 s).", "", forms_line(series), ""]
     if lead:
         lines += [f"EPSD2's dense front is downstream of CDT's at {lead['epsd2_front_ahead']} of {lead['snapshots']} "
                   f"snapshots and upstream at {lead['epsd2_front_behind']} (EPSD2 - CDT: "
@@ -447,6 +454,8 @@ def report_lines(doc):
                   "to equal the discharge and the front to stop.", ""]
     lines += ["Dense front: the end of the 5 mm sections holding at least one layer of spheres from the gate on; "
               "leading edge: 99.9% of the plane's mass lies upstream of it.", ""] + table_lines(series)
+    if seeds and seeds["rows"] and any(len(v) > 1 for v in seeds["seeds"].values()):
+        lines += [""] + seed_table_lines(seeds)
     if "findings" in doc:
         fig = doc["figure2_12"]
         lines += ["", f"Figure 2.12 over the PIV window, x = {1e3 * PIV_WINDOW_M[0]:.1f}-{1e3 * PIV_WINDOW_M[1]:.1f} mm "
@@ -475,19 +484,127 @@ def report_section(doc):
     return lines
 
 
-def find_runs(runs):
-    """model -> the first run directory named *<model>* with snapshots."""
+SEED_SUFFIX = re.compile(r"_s(\d+)$")
+# The times of the over-seeds table: every 0.5 s of the release, and Figure 2.12's.
+SEED_TIMES = (0.5, 1.0, 1.5, 2.0, 2.38, 2.5, 2.75, 3.0, 3.5, 4.0, 4.5, 5.0)
+
+
+def run_seed(run_dir):
+    """A run's seed from its directory's name: RUNS/quick_<model> is seed 1, RUNS/quick_<model>_s<N>
+    seed N (scripts/hopper_seeds.py)."""
+    m = SEED_SUFFIX.search(os.path.basename(os.path.normpath(run_dir)))
+    return int(m.group(1)) if m else 1
+
+
+def find_seed_runs(runs):
+    """model -> {seed: run directory} over the directories named *<model>* with snapshots; exits
+    if two directories claim one model's seed."""
     found = {}
     for model in ("cdt", "epsd2"):
         ds = sorted(d for d in glob.glob(os.path.join(runs, f"*{model}*")) if os.path.isdir(os.path.join(d, "snapshots")))
-        if ds:
-            found[model] = ds[0]
+        by_seed = {}
+        for d in ds:
+            k = run_seed(d)
+            if k in by_seed:
+                sys.exit(f"hopper_transient.py: {by_seed[k]} and {d} are both {model} seed {k}")
+            by_seed[k] = d
+        if by_seed:
+            found[model] = dict(sorted(by_seed.items()))
     return found
 
 
-def hopper_report(runs, out, every=0.1, gransol=None, plot=True, write_text=True):
+def find_runs(runs):
+    """model -> its lowest seed's run directory (seed 1 when there): the run of the detailed table."""
+    return {m: next(iter(by_seed.values())) for m, by_seed in find_seed_runs(runs).items()}
+
+
+def mean_sd(values):
+    """[mean, sample sd (None for one value), n] of the values that are not None; None if none is."""
+    v = [q for q in values if q is not None]
+    if not v:
+        return None
+    return [float(np.mean(v)), float(np.std(v, ddof=1)) if len(v) > 1 else None, len(v)]
+
+
+def seed_summary(seed_series, seed_windows=None, times=SEED_TIMES):
+    """The hopper pair over its seeds, at each of `times` a seed's run reached (a tabulated row
+    within SNAP_TOL_S).
+
+    seed_series: model -> {seed: run_series()}; seed_windows: model -> {seed: {t: mean free-surface
+    speed over the PIV window, m/s}} (with a gransol binary). Returns {"seeds": model -> [seeds],
+    "rows": [{"t_s", model -> {quantity -> [mean, sd, n]}, "paired" -> {difference -> [mean, sd, n]}}]}:
+    mass out (full width, g), dense front (m), mean speed on the plane (m/s) and the PIV-window speed,
+    and the EPSD2 - CDT differences of the seeds both models reached (paired by seed: the two share
+    the seed's fill). Times no seed reached are left out."""
+    seed_windows = seed_windows or {}
+    rows = []
+    for t in times:
+        row, got = {"t_s": t}, False
+        per = {}
+        for m, by_seed in seed_series.items():
+            vals = {}
+            for k, ser in by_seed.items():
+                r = row_at(ser, t)
+                if r is None:
+                    continue
+                vals[k] = {"mass_out_g": 1e3 * ser["mass_flow_scale"] * r["mass_out_kg"], "dense_front_m": r["dense_front_m"],
+                           "speed_plane_m_s": r["speed_plane_m_s"],
+                           "window_speed_m_s": seed_windows.get(m, {}).get(k, {}).get(t)}
+            per[m] = vals
+            if vals:
+                got = True
+                row[m] = {q: mean_sd([v[q] for v in vals.values()])
+                          for q in ("mass_out_g", "dense_front_m", "speed_plane_m_s", "window_speed_m_s")}
+        if not got:
+            continue
+        both = sorted(set(per.get("cdt", {})) & set(per.get("epsd2", {})))
+        if both:
+            def diff(q):
+                return mean_sd([per["epsd2"][k][q] - per["cdt"][k][q] if None not in (per["epsd2"][k][q], per["cdt"][k][q])
+                                else None for k in both])
+            row["paired"] = {q: diff(q) for q in ("dense_front_m", "speed_plane_m_s", "window_speed_m_s")}
+        rows.append(row)
+    return {"seeds": {m: sorted(by_seed) for m, by_seed in seed_series.items()}, "rows": rows}
+
+
+def seed_table_lines(summary):
+    """The over-seeds table: mean +- sd (n) per model, and the paired EPSD2 - CDT difference as mean
+    +- its standard error (n)."""
+    def cell(ms, scale=1.0, nd=2, se=False):
+        """se: a paired difference, signed, with its standard error"""
+        if ms is None:
+            return "-"
+        mu, sd, n = ms
+        m = f"{scale * mu:+.{nd}f}" if se else f"{scale * mu:.{nd}f}"
+        if sd is None:
+            return f"{m} (1)"
+        return f"{m} +- {scale * (sd / math.sqrt(n) if se else sd):.{nd}f} ({n})"
+    models = [m for m in ("cdt", "epsd2") if m in summary["seeds"]]
+    seeds = "; ".join(f"{m.upper()} seeds {', '.join(map(str, summary['seeds'][m]))}" for m in models)
+    lines = [f"Over seeds ({seeds}): mean +- sd (number of seeds that reached t); EPSD2 - CDT paired by seed, mean +- its "
+             "standard error. PIV window: the mean free-surface speed over x = 103.8-203.8 mm.", "",
+             "| t, s | " + " | ".join(f"{m.upper()} out, g" for m in models) + " | "
+             + " | ".join(f"{m.upper()} dense front, mm" for m in models) + " | "
+             + " | ".join(f"{m.upper()} speed on the plane, m/s" for m in models) + " | "
+             + " | ".join(f"{m.upper()} PIV window, m/s" for m in models)
+             + " | EPSD2 - CDT dense front, mm | EPSD2 - CDT speed on the plane, m/s | EPSD2 - CDT PIV window, m/s |",
+             "| --- |" + " --- |" * (4 * len(models) + 3)]
+    for r in summary["rows"]:
+        c = [cell(r.get(m, {}).get("mass_out_g")) for m in models]
+        c += [cell(r.get(m, {}).get("dense_front_m"), 1e3, 0) for m in models]
+        c += [cell(r.get(m, {}).get("speed_plane_m_s"), 1.0, 3) for m in models]
+        c += [cell(r.get(m, {}).get("window_speed_m_s"), 1.0, 3) for m in models]
+        pd = r.get("paired", {})
+        c += [cell(pd.get("dense_front_m"), 1e3, 0, True), cell(pd.get("speed_plane_m_s"), 1.0, 3, True),
+              cell(pd.get("window_speed_m_s"), 1.0, 3, True)]
+        lines.append(f"| {r['t_s']:g} | " + " | ".join(c) + " |")
+    return lines
+
+
+def hopper_report(runs, out, every=0.1, gransol=None, plot=True, write_text=True, seed_times=SEED_TIMES):
     """The transient (and, with a gransol binary, Figure 2.12 over the PIV window and section 2.4.4's
-    findings) of the runs under `runs`. Writes out/hopper_transient.{json,md,png} (and
+    findings) of the runs under `runs`; with several seeds of a model (scripts/hopper_seeds.py's
+    names), also the table over seeds at seed_times. Writes out/hopper_transient.{json,md,png} (and
     figure2_12_surface_velocity_quick.png; write_text=False: the figures only); returns (Markdown
     lines, the JSON dict)."""
     os.makedirs(out, exist_ok=True)
@@ -497,6 +614,18 @@ def hopper_report(runs, out, every=0.1, gransol=None, plot=True, write_text=True
     series = {m: run_series(d, every, FIG_2_12_TIMES) for m, d in dirs.items()}
     profiles = {m: surface_profiles(gransol, d, series[m]["t_last_s"]) for m, d in dirs.items()} if gransol else {}
     doc = {"runs": runs, "series": series, "lead": lead_summary(series)}
+    seed_dirs = find_seed_runs(runs)
+    seed_series = {m: {k: (series[m] if d == dirs[m] else run_series(d, every, FIG_2_12_TIMES)) for k, d in by_seed.items()}
+                   for m, by_seed in seed_dirs.items()}
+    seed_windows = {}
+    if gransol:
+        for m, by_seed in seed_dirs.items():
+            seed_windows[m] = {}
+            for k, d in by_seed.items():
+                pr = profiles[m] if d == dirs[m] else surface_profiles(gransol, d, seed_series[m][k]["t_last_s"])
+                seed_windows[m][k] = {t: window_mean(p) for t, p in pr.items()}
+    doc["seeds"] = seed_summary(seed_series, seed_windows, seed_times)
+    doc["seeds"]["t_last_s"] = {m: {str(k): ser["t_last_s"] for k, ser in by_seed.items()} for m, by_seed in seed_series.items()}
     if gransol:
         doc["mass_flow"] = {m: mass_flow(gransol, d) for m, d in dirs.items()}
         doc["findings"] = thesis_findings(series, profiles) + [mass_flow_finding(doc["mass_flow"])]

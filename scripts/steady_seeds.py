@@ -26,6 +26,7 @@ DURATION_S = {23: 3.5, 200: 3.5, 400: 3.5, 600: 4.0, 800: 5.0}
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+from resumable_runs import checkpoint, completed, refuse_unresumable, resume_options, run_all  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("runs")
@@ -82,32 +83,15 @@ def run_dir(T, seed):
     return os.path.join(args.runs, f"{T}C_P{case_period(T) if args.period is None else args.period:g}" + ("" if seed == 1 else f"_s{seed}"))
 
 
-def completed(d):
-    try:
-        return json.load(open(os.path.join(d, "summary.json"))).get("status") == "completed"
-    except (OSError, ValueError):
-        return False
-
-
-def checkpoint(d):
-    """the checkpoint a stopped run left (None if it left none)"""
-    f = os.path.join(d, "checkpoints", "checkpoint.h5")
-    return f if os.path.isfile(f) else None
-
-
 def command(T, seed):
     d = run_dir(T, seed)
-    resume = ["--restart", checkpoint(d)] if checkpoint(d) else []
     return [args.gransol, "run", case_path(T), "--out", d,
             "--threads", "1", "--set", f"run.duration_s={DURATION_S[T]}", "--set", "contact.outlet_delete_within_steps=100",
-            "--set", f"run.seed={seed}"] + period_sets(T) + resume
+            "--set", f"run.seed={seed}"] + period_sets(T) + resume_options(d)
 
 
 todo = [(T, s) for T in args.temperatures for s in args.seeds if not completed(run_dir(T, s))]
-for T, s in todo:
-    if os.path.exists(run_dir(T, s)) and not checkpoint(run_dir(T, s)):
-        sys.exit(f"steady_seeds.py: {run_dir(T, s)} exists but holds neither a completed run nor a checkpoint to "
-                 "resume from; move it away (gransol run refuses to write into it)")
+refuse_unresumable([run_dir(T, s) for T, s in todo], "steady_seeds.py")
 print(f"{len(todo)} run(s) to do: " + (", ".join(f"{T} C seed {s}" + (" (resumed)" if checkpoint(run_dir(T, s)) else "")
                                                  for T, s in todo) or "none"))
 if args.dry_run:
@@ -115,18 +99,7 @@ if args.dry_run:
         print(" ".join(command(T, s)))
     sys.exit(0)
 os.makedirs(args.runs, exist_ok=True)
-
-
-def one(Ts):
-    T, s = Ts
-    with open(run_dir(T, s) + ".log", "a" if checkpoint(run_dir(T, s)) else "w") as log:
-        rc = subprocess.run(command(T, s), stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "OMP_NUM_THREADS": "1"}).returncode
-    print(f"{T} C seed {s}: exit {rc} (log {run_dir(T, s)}.log)", flush=True)
-    return rc
-
-
-with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-    rcs = list(pool.map(one, todo))
+rcs = run_all(args.jobs, [(f"{T} C seed {s}", run_dir(T, s), command(T, s)) for T, s in todo])
 done = [run_dir(T, s) for T in args.temperatures for s in args.seeds if completed(run_dir(T, s))]
 if done:
     subprocess.run([sys.executable, os.path.join(HERE, "long_run_table.py"), "--gransol", args.gransol, "--until", "2.5",

@@ -152,3 +152,7 @@ foreach(seed 1 2 3)
             --overwrite --quiet --set run.duration_s=3e-5 --set run.seed=${seed})
   set_tests_properties(quick_strip_fills_for_seed_${seed} PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 120)
 endforeach()
+# scripts/hopper_seeds.py's plan (--dry-run on a hand-made layout) and scripts/resumable_runs.py's stop (a SIGTERM reaches every running child, each leaves its checkpoint, later runs are not begun), with stand-in children.
+add_test(NAME hopper_seeds_plan_and_stop
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_hopper_seeds.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/hopper_seeds_check)
+set_tests_properties(hopper_seeds_plan_and_stop PROPERTIES PASS_REGULAR_EXPRESSION "all hopper_seeds checks passed" TIMEOUT 120)

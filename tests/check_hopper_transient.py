@@ -222,6 +222,52 @@ check("no budget with one row past t = 0", ht.plane_budget(js["cdt"]) is None)
 check("the report's lines are the same read back from its JSON (update_hopper_section.py --check)",
       ht.report_lines(json.loads(json.dumps(doc))) == lines and ht.report_section(doc)[0] == ht.SECTION_TITLE)
 
+
+# Several seeds (scripts/hopper_seeds.py's names): seed 2 of each model beside the runs above, with
+# dense beds of 8 (CDT) and 7 (EPSD2) sections and 20 and 25 spheres out at 0.1 s (taken from the
+# first section, which keeps 80 and 75 spheres, still a layer).
+check("seed from the name: quick_cdt is 1, quick_cdt_s2 is 2, quick_epsd2_s13/ is 13",
+      ht.run_seed("R/quick_cdt") == 1 and ht.run_seed("R/quick_cdt_s2") == 2 and ht.run_seed("R/quick_epsd2_s13/") == 13)
+for model, dense, gone in (("quick_cdt_s2", 8, 20), ("quick_epsd2_s2", 7, 25)):
+    os.makedirs(os.path.join(WORK, model, "snapshots"))
+    p0, v0 = bed(dense, 6)
+    write_snap(os.path.join(WORK, model, "snapshots", "snap_000000.h5"), 0.0, p0, v0)
+    p1, v1 = bed(dense, 6, removed=gone)
+    write_snap(os.path.join(WORK, model, "snapshots", "snap_000001.h5"), 0.1, p1, v1)
+fs = ht.find_seed_runs(WORK)
+check("seed runs found, seed 1 first; the detailed table keeps seed 1",
+      {m: list(v) for m, v in fs.items()} == {"cdt": [1, 2], "epsd2": [1, 2]}
+      and ht.find_runs(WORK)["cdt"] == os.path.join(WORK, "quick_cdt"))
+ss = {m: {k: ht.run_series(d, 0.1) for k, d in v.items()} for m, v in fs.items()}
+summ = ht.seed_summary(ss, {"cdt": {1: {0.1: 0.30}, 2: {0.1: 0.34}}, "epsd2": {1: {0.1: 0.25}}}, times=(0.1, 0.7))
+check("one row (0.7 s reached by no seed is left out)", [r["t_s"] for r in summ["rows"]] == [0.1])
+r = summ["rows"][0]
+gram = 1e3 * SCALE * M_P
+check("mass out over seeds: CDT 10 and 20 spheres, EPSD2 10 and 25 (mean, sd, n)",
+      abs(r["cdt"]["mass_out_g"][0] - 15 * gram) < 1e-12 and abs(r["cdt"]["mass_out_g"][1] - math.sqrt(50) * gram) < 1e-12
+      and r["cdt"]["mass_out_g"][2] == 2 and abs(r["epsd2"]["mass_out_g"][0] - 17.5 * gram) < 1e-12)
+check("dense fronts over seeds: CDT 50 and 40 mm, EPSD2 30 and 35 mm",
+      abs(r["cdt"]["dense_front_m"][0] - 0.045) < 1e-12 and abs(r["epsd2"]["dense_front_m"][0] - 0.0325) < 1e-12)
+check("paired EPSD2 - CDT front: -20 and -5 mm, mean -12.5 mm, sd 10.6 mm",
+      abs(r["paired"]["dense_front_m"][0] + 0.0125) < 1e-12 and abs(r["paired"]["dense_front_m"][1] - math.sqrt(2) * 0.0075) < 1e-12)
+check("PIV window: CDT 0.32 +- 0.028 (2), EPSD2 one seed, paired only where both have it",
+      abs(r["cdt"]["window_speed_m_s"][0] - 0.32) < 1e-12 and r["epsd2"]["window_speed_m_s"] == [0.25, None, 1]
+      and abs(r["paired"]["window_speed_m_s"][0] + 0.05) < 1e-12 and r["paired"]["window_speed_m_s"][2] == 1)
+tl = ht.seed_table_lines(summ)
+check("the table: paired front as mean +- SE (10.6 / sqrt 2 = 7.5 mm)", any(l.startswith("| 0.1 |") and "| -12 +- 8 (2) |" in l for l in tl))
+lines2, doc2 = ht.hopper_report(WORK, os.path.join(WORK, "out3"), 0.1, plot=False, seed_times=(0.1,))
+check("the report with two seeds: the over-seeds table, each model's seeds named",
+      any(l.startswith("Over seeds (CDT seeds 1, 2; EPSD2 seeds 1, 2)") for l in lines2)
+      and doc2["seeds"]["t_last_s"] == {"cdt": {"1": 0.1, "2": 0.1}, "epsd2": {"1": 0.1, "2": 0.1}})
+check("the two-seed report reads back from its JSON", ht.report_lines(json.loads(json.dumps(doc2))) == lines2)
+check("one seed each: no over-seeds table", not any(l.startswith("Over seeds") for l in lines))
+os.makedirs(os.path.join(WORK, "other_cdt_s2", "snapshots"))
+try:
+    ht.find_seed_runs(WORK)
+    check("two directories for CDT seed 2: refused", False)
+except SystemExit as e:
+    check("two directories for CDT seed 2: refused, both named", "quick_cdt_s2" in str(e) and "other_cdt_s2" in str(e))
+
 if failures:
     print(f"{len(failures)} hopper-transient check(s) failed")
     sys.exit(1)

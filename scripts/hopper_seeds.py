@@ -1,0 +1,71 @@
+#!/usr/bin/python3
+"""The Chapter 2 quick hopper pair (cases/hopper/quick_{cdt,epsd2}.toml) on several seeds, run in
+restartable segments: a 5 s release is 8-9 hours of one core here (docs/cases/hopper.md), longer
+than a session, so each call runs or resumes the runs asked for and stops cleanly when told to.
+
+For every model and seed whose directory holds no completed summary.json it starts the case
+(seed 1 in RUNS/quick_<model>, seed s in RUNS/quick_<model>_s<s>), or resumes it from the
+checkpoint a stopped run left (`gransol run --restart`, bit-exact; the log is appended to), a few
+at a time on the local cores, one OpenMP thread each. The runs checkpoint every
+--checkpoint-every seconds of simulated time (default 0.05 s, about 5 minutes of one core), so a
+machine that goes away loses little; SIGTERM to a run (or to this script, which passes it on)
+writes a checkpoint at once (docs/reliability.md).
+
+Usage: scripts/hopper_seeds.py RUNS [--models cdt epsd2] [--seeds 1 2 3] [--jobs 2]
+                               [--checkpoint-every 0.05] [--gransol build/gransol] [--dry-run]
+Then scripts/hopper_transient.py RUNS reads the runs, finished or not.
+"""
+import argparse, os, sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from resumable_runs import checkpoint, completed, refuse_unresumable, resume_options, run_all  # noqa: E402
+
+MODELS = ("cdt", "epsd2")
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+
+def run_dir(runs, model, seed):
+    """seed 1 keeps the name the single-seed runs had (hopper_transient.py reads *cdt* / *epsd2*)"""
+    return os.path.join(runs, f"quick_{model}" + ("" if seed == 1 else f"_s{seed}"))
+
+
+def command(gransol, runs, model, seed, every_s):
+    d = run_dir(runs, model, seed)
+    return [gransol, "run", os.path.join(ROOT, "cases", "hopper", f"quick_{model}.toml"), "--out", d,
+            "--threads", "1", "--set", f"run.seed={seed}",
+            "--set", f"output.checkpoint_interval_s={every_s!r}"] + resume_options(d)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("runs")
+    ap.add_argument("--models", nargs="+", default=list(MODELS), choices=MODELS)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--checkpoint-every", type=float, default=0.05, help="simulated seconds between checkpoints")
+    ap.add_argument("--gransol", default=os.path.join(ROOT, "build", "gransol"))
+    ap.add_argument("--dry-run", action="store_true", help="print the commands of the runs to do and stop")
+    a = ap.parse_args(argv)
+    if any(s < 1 for s in a.seeds):
+        sys.exit("hopper_seeds.py: --seeds must be 1 or more")
+    if not a.checkpoint_every > 0:
+        sys.exit(f"hopper_seeds.py: --checkpoint-every {a.checkpoint_every}: must be a positive time in seconds")
+    # seed-major order: both models of a seed run side by side, so a pair is complete first
+    todo = [(m, s) for s in a.seeds for m in a.models if not completed(run_dir(a.runs, m, s))]
+    refuse_unresumable([run_dir(a.runs, m, s) for m, s in todo], "hopper_seeds.py")
+    print(f"{len(todo)} run(s) to do: " + (", ".join(
+        f"{m} seed {s}" + (" (resumed)" if checkpoint(run_dir(a.runs, m, s)) else "") for m, s in todo) or "none"),
+        flush=True)
+    if a.dry_run:
+        for m, s in todo:
+            print(" ".join(command(a.gransol, a.runs, m, s, a.checkpoint_every)))
+        return 0
+    os.makedirs(a.runs, exist_ok=True)
+    rcs = run_all(a.jobs, [(f"{m} seed {s}", run_dir(a.runs, m, s), command(a.gransol, a.runs, m, s, a.checkpoint_every))
+                           for m, s in todo])
+    return 1 if any(rcs) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
