@@ -338,8 +338,10 @@ def thesis_findings(series, profiles, times=FIG_2_12_TIMES):
     return out
 
 
-def findings_lines(findings):
-    lines = ["| finding (section 2.4.4) | the thesis | this project (one seed per model) | verdict |",
+def findings_lines(findings, several_seeds=False):
+    """several_seeds: the findings are read on each model's lowest seed, the spread is in the table over seeds"""
+    who = "the lowest seed of each model; the spread: the table over seeds" if several_seeds else "one seed per model"
+    lines = [f"| finding (section 2.4.4) | the thesis | this project ({who}) | verdict |",
              "| --- | --- | --- | --- |"]
     lines += [f"| {f['finding']} | {f['thesis']} | {f['measured']} | {f['verdict']} |" for f in findings]
     return lines
@@ -429,7 +431,8 @@ def report_lines(doc):
     series, lead = doc["series"], doc["lead"]
     reached = ", ".join(f"{m.upper()} to t = {s['t_last_s']:.3f} s" for m, s in series.items())
     seeds = doc.get("seeds")
-    if seeds and any(len(v) > 1 for v in seeds["seeds"].values()):
+    several = bool(seeds) and any(len(v) > 1 for v in seeds["seeds"].values())
+    if several:
         first = {m: os.path.basename(os.path.normpath(s["run"])) for m, s in series.items()}
         lines = [f"Runs: {reached} in the detailed table ({', '.join(first.values())}); every seed's in the table over seeds "
                  "below (the release lasts 5 s).", "", forms_line(series), ""]
@@ -454,7 +457,7 @@ def report_lines(doc):
                   "to equal the discharge and the front to stop.", ""]
     lines += ["Dense front: the end of the 5 mm sections holding at least one layer of spheres from the gate on; "
               "leading edge: 99.9% of the plane's mass lies upstream of it.", ""] + table_lines(series)
-    if seeds and seeds["rows"] and any(len(v) > 1 for v in seeds["seeds"].values()):
+    if several and seeds["rows"]:
         lines += [""] + seed_table_lines(seeds)
     if "findings" in doc:
         fig = doc["figure2_12"]
@@ -467,7 +470,7 @@ def report_lines(doc):
             f = lambda q: f"{q:.3f}" if q is not None else "not reached"
             d = f"{v['epsd2'] - v['cdt']:+.3f}" if None not in v.values() else "-"
             lines.append(f"| {t} | {f(v['cdt'])} | {f(v['epsd2'])} | {d} |")
-        lines += [""] + findings_lines(doc["findings"])
+        lines += [""] + findings_lines(doc["findings"], several)
     return lines
 
 

@@ -261,6 +261,8 @@ check("the report with two seeds: the over-seeds table, each model's seeds named
       and doc2["seeds"]["t_last_s"] == {"cdt": {"1": 0.1, "2": 0.1}, "epsd2": {"1": 0.1, "2": 0.1}})
 check("the two-seed report reads back from its JSON", ht.report_lines(json.loads(json.dumps(doc2))) == lines2)
 check("one seed each: no over-seeds table", not any(l.startswith("Over seeds") for l in lines))
+check("the findings' header says which seed they read", "this project (one seed per model)" in ht.findings_lines([])[0]
+      and "the lowest seed of each model" in ht.findings_lines([], True)[0])
 os.makedirs(os.path.join(WORK, "other_cdt_s2", "snapshots"))
 try:
     ht.find_seed_runs(WORK)
