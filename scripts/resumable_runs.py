@@ -36,9 +36,32 @@ def resume_options(d):
     return ["--restart", checkpoint(d)] if checkpoint(d) else []
 
 
+def running_in(d, proc="/proc"):
+    """pids of the processes on this machine whose command line has `--out d` (a run still writing
+    d: resuming it beside itself would make two runs write one directory); Linux's /proc"""
+    want = os.path.realpath(d)
+    pids = []
+    for pid in os.listdir(proc) if os.path.isdir(proc) else []:
+        if not pid.isdigit() or int(pid) == os.getpid():
+            continue
+        try:
+            with open(os.path.join(proc, pid, "cmdline"), "rb") as fh:
+                argv = fh.read().decode(errors="replace").split("\0")
+        except OSError:
+            continue
+        if any(a == "--out" and i + 1 < len(argv) and os.path.realpath(argv[i + 1]) == want for i, a in enumerate(argv)):
+            pids.append(int(pid))
+    return pids
+
+
 def refuse_unresumable(dirs, who):
-    """exit, naming it, if one of the run directories to do can be neither resumed nor started"""
+    """exit, naming it, if one of the run directories to do can be neither resumed nor started, or
+    is being written by a run still going on this machine"""
     for d in dirs:
+        pids = running_in(d)
+        if pids:
+            sys.exit(f"{who}: {d} is still being written by process {', '.join(map(str, pids))}; "
+                     "let it finish or stop it (SIGTERM writes its checkpoint) before resuming")
         if os.path.exists(d) and not checkpoint(d):
             sys.exit(f"{who}: {d} exists but holds neither a completed run nor a checkpoint to "
                      "resume from; move it away (gransol run refuses to write into it)")

@@ -3,6 +3,7 @@
 1. The plan (--dry-run on a run directory laid out by hand): missing runs start from t = 0 with
    their seed and the checkpoint interval; a run stopped with its checkpoint is resumed from it; a
    completed run is left alone; a directory with neither is refused, naming it.
+   A directory a process on this machine still writes (`--out DIR` in its command line) is refused.
 2. The stop: run_all on stand-in children (this file run as a child: it sleeps, and on SIGTERM
    writes the checkpoint and exits 0, as gransol does). A SIGTERM to the parent reaches every
    running child, each leaves its checkpoint, and the runs not yet begun are not started.
@@ -65,6 +66,21 @@ check("layout: listed as resumed", "epsd2 seed 1 (resumed)" in out, out)
 os.makedirs(os.path.join(work, "quick_cdt_s2"))
 rc, out, cmds = dry()
 check("neither summary nor checkpoint: refused, named", rc != 0 and "quick_cdt_s2" in out and "checkpoint" in out, out)
+
+# a run still writing its directory on this machine (a process with `--out DIR` in its command
+# line): refused, with its pid, instead of a second run beside it
+live = os.path.join(work, "quick_epsd2_s2")
+holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)", "--out", live])
+try:
+    time.sleep(0.2)
+    rc, out, cmds = dry("--models", "epsd2")
+    check("a run still going: refused, naming its process", rc != 0 and "still being written" in out
+          and str(holder.pid) in out, out)
+finally:
+    holder.kill()
+    holder.wait()
+rc, out, cmds = dry("--models", "epsd2")
+check("the same directory once that process is gone: planned", rc == 0 and any("--out " + live + " " in c for c in cmds), out)
 
 # 2. the stop
 stop_dir = os.path.join(work, "stop")
