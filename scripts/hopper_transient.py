@@ -237,7 +237,10 @@ def surface_profiles(gransol, run_dir, t_last, times=FIG_2_12_TIMES, window=PIV_
 
 
 def mass_flow(gransol, run_dir):
-    """`gransol mass-flow RUN`: the Eq. 3.11 trendline after the steady-state onset, full width."""
+    """`gransol mass-flow RUN`: the Eq. 3.11 trendline after the steady-state onset, full width; or
+    {"in_progress": True} for a run still going, which has written no mass_out.csv yet."""
+    if not os.path.isfile(os.path.join(run_dir, "mass_out.csv")):
+        return {"in_progress": True}
     return gransol_json(gransol, "mass-flow", run_dir)
 
 
@@ -246,6 +249,10 @@ def mass_flow_finding(flows):
     row = {"finding": "Steady mass flow out of the plane",
            "thesis": f"Table 3.9 'Experiment': beta_1 = {EXPERIMENT_G_S} g/s, beta_0 = {EXPERIMENT_BETA0_G} g "
                      "(taken as this release's)"}
+    if any(f.get("in_progress") for f in flows.values()):
+        going = " and ".join(m.upper() for m, f in flows.items() if f.get("in_progress"))
+        row.update(measured=f"not steady yet ({going} still running: no mass_out.csv yet)", verdict="not reached")
+        return row
     if not flows or not all(f.get("steady_found") for f in flows.values()):
         ends = ", ".join(f"{m.upper()} {f.get('mass_flow_g_per_s', 0):.2f} g/s over {f.get('mass_flow_window_from_s', 0):.2f}-"
                          f"{f.get('t_end_s', 0):.2f} s" for m, f in flows.items())

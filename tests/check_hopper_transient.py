@@ -89,6 +89,7 @@ for model, dense in (("quick_cdt", 10), ("quick_epsd2", 6)):
     write_snap(os.path.join(WORK, model, "snapshots", "snap_000000.h5"), 0.0, p0, v0)
     p1, v1 = bed(dense, 6, removed=10)
     write_snap(os.path.join(WORK, model, "snapshots", "snap_000001.h5"), 0.1, p1, v1)
+    open(os.path.join(WORK, model, "mass_out.csv"), "w").close()  # what `gransol mass-flow` reads (the fake below does not)
 
 # The CDT run finished with a binary that records its forms; the EPSD2 run is still going (no summary).
 with open(os.path.join(WORK, "quick_cdt", "summary.json"), "w") as fh:
@@ -194,6 +195,9 @@ check("the report with a binary: a Figure 2.12 table marked not reached, and the
       "| 2.38 | not reached | not reached | - |" in lines and len(doc["findings"]) == 6)
 check("the mass flow not steady is said so, with the rate so far",
       doc["findings"][5]["verdict"] == "not reached" and "CDT 0.25 g/s over 0.05-0.10 s" in doc["findings"][5]["measured"])
+check("a run still going (no mass_out.csv): its mass flow is not asked for", ht.mass_flow(fake, os.path.join(WORK, "old_binary")) == {"in_progress": True})
+mfp = ht.mass_flow_finding({"cdt": {"steady_found": 0, "mass_flow_g_per_s": 0.25}, "epsd2": {"in_progress": True}})
+check("a run still going: the mass-flow finding says so", mfp["verdict"] == "not reached" and "EPSD2 still running" in mfp["measured"])
 mf = ht.mass_flow_finding({"cdt": {"steady_found": 1, "mass_flow_g_per_s": 11.43, "beta0_g": -30.0, "t_steady_s": 2.5},
                            "epsd2": {"steady_found": 1, "mass_flow_g_per_s": 13.97, "beta0_g": -40.0, "t_steady_s": 3.0}})
 check("steady flows against 12.7 g/s: -10.0% and +10.0%", "11.43 g/s (-10.0%)" in mf["measured"]
