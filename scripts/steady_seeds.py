@@ -12,15 +12,15 @@ Usage: scripts/steady_seeds.py RUNS [--temperatures 23 800] [--seeds 1 2 3] [--j
                                [--gransol build/gransol] [--json docs/report/incline_long.json] [--dry-run]
 A run stopped part-way (SIGTERM, a session's end) left its checkpoint in RUNS/<dir>/checkpoints;
 the next call resumes it from there (`gransol run --restart`, bit-exact) instead of refusing the
-directory; its log is appended to. The case checkpoints every 0.5 s of simulated time.
+directory; its log is appended to; a directory a live process still writes is refused
+(scripts/resumable_runs.py). The case checkpoints every 0.5 s of simulated time.
 --period P sets period_s of every repeating insertion region of the case (regions 1-3) to P
 seconds, in directories RUNS/<T>C_P<P>[_s<seed>] (the 23 C calibration of the period; without it
 the case's own period, 0.03 s).
 Cost, measured (sessions 10-12, one thread each, both cores busy): 31-44 min a run; 15 runs (5
 temperatures x 3 seeds) are about 9 core-hours.
 """
-import argparse, functools, json, os, subprocess, sys, tomllib
-from concurrent.futures import ThreadPoolExecutor
+import argparse, functools, os, subprocess, sys, tomllib
 
 DURATION_S = {23: 3.5, 200: 3.5, 400: 3.5, 600: 4.0, 800: 5.0}
 HERE = os.path.dirname(os.path.abspath(__file__))
