@@ -7,8 +7,8 @@ For every model and seed whose directory holds no completed summary.json it star
 (seed 1 in RUNS/quick_<model>, seed s in RUNS/quick_<model>_s<s>), or resumes it from the
 checkpoint a stopped run left (`gransol run --restart`, bit-exact; the log is appended to), a few
 at a time on the local cores, one OpenMP thread each. The runs checkpoint every
---checkpoint-every seconds of simulated time (default 0.05 s, about 5 minutes of one core), so a
-machine that goes away loses little; SIGTERM to a run (or to this script, which passes it on)
+--checkpoint-every seconds of simulated time (default 0.05 s, about 2.5 minutes of one core in
+session 36), so a machine that goes away loses little; SIGTERM to a run (or to this script, which passes it on)
 writes a checkpoint at once (docs/reliability.md).
 
 Usage: scripts/hopper_seeds.py RUNS [--models cdt epsd2] [--seeds 1 2 3] [--jobs 2]

@@ -15,6 +15,8 @@ import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
+STOPPED_EXIT = 3   # gransol run's exit code after a SIGTERM or SIGINT: checkpoint written (docs/reliability.md)
+
 
 def completed(d):
     """True if run directory d holds a summary.json whose status is completed"""
@@ -81,7 +83,8 @@ def run_all(jobs, work):
             p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, "OMP_NUM_THREADS": "1"})
             children.append(p)
             rc = p.wait()
-        print(f"{label}: exit {rc} (log {d}.log)", flush=True)
+        what = {0: "completed", STOPPED_EXIT: "stopped, checkpoint written"}.get(rc, "failed")
+        print(f"{label}: exit {rc}, {what} (log {d}.log)", flush=True)
         return rc
 
     def stop(signum, _frame):

@@ -5,7 +5,7 @@
    completed run is left alone; a directory with neither is refused, naming it.
    A directory a process on this machine still writes (`--out DIR` in its command line) is refused.
 2. The stop: run_all on stand-in children (this file run as a child: it sleeps, and on SIGTERM
-   writes the checkpoint and exits 0, as gransol does). A SIGTERM to the parent reaches every
+   writes the checkpoint and exits 3, as gransol does). A SIGTERM to the parent reaches every
    running child, each leaves its checkpoint, and the runs not yet begun are not started.
 Usage: check_hopper_seeds.py SCRIPTS_DIR WORK_DIR"""
 import json, os, shutil, signal, subprocess, sys, time
@@ -16,11 +16,11 @@ if len(sys.argv) == 3 and sys.argv[1] == "--child":            # the stand-in gr
     def leave(_s, _f):
         os.makedirs(os.path.join(d, "checkpoints"), exist_ok=True)
         open(os.path.join(d, "checkpoints", "checkpoint.h5"), "w").close()
-        sys.exit(0)
+        sys.exit(3)
     signal.signal(signal.SIGTERM, leave)
     open(d + ".started", "w").close()
     time.sleep(60)
-    sys.exit(3)                                                # not stopped: a failure the parent sees
+    sys.exit(5)                                                # not stopped: a failure the parent sees
 
 scripts, work = sys.argv[1], sys.argv[2]
 shutil.rmtree(work, ignore_errors=True)
@@ -105,7 +105,8 @@ try:
 except subprocess.TimeoutExpired:                              # the stop did not reach the children
     p.kill()
     out = p.communicate()[0] + "\n(the parent was still running 30 s after its SIGTERM)"
-check("stop: the parent exits 0 and returns the children's codes", p.returncode == 0 and "rcs [0, 0, 0]" in out, out)
+check("stop: the parent returns the children's codes (3: stopped; 0: the run not begun)", p.returncode == 0
+      and "rcs [3, 3, 0]" in out and out.count("exit 3, stopped, checkpoint written") == 2, out)
 check("stop: both running children left a checkpoint",
       all(os.path.isfile(os.path.join(stop_dir, f"r{i}", "checkpoints", "checkpoint.h5")) for i in range(2)), out)
 check("stop: the third run was not started", not os.path.exists(os.path.join(stop_dir, "r2.started")) and
