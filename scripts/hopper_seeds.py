@@ -17,12 +17,12 @@ Then scripts/hopper_transient.py RUNS reads the runs, finished or not.
 """
 import argparse, os, sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
 from resumable_runs import checkpoint, completed, refuse_unresumable, resume_options, run_all  # noqa: E402
 
 MODELS = ("cdt", "epsd2")
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
 
 
 def run_dir(runs, model, seed):

@@ -549,8 +549,7 @@ def seed_summary(seed_series, seed_windows=None, times=SEED_TIMES):
     seed_windows = seed_windows or {}
     rows = []
     for t in times:
-        row, got = {"t_s": t}, False
-        per = {}
+        row, per = {"t_s": t}, {}
         for m, by_seed in seed_series.items():
             vals = {}
             for k, ser in by_seed.items():
@@ -562,10 +561,9 @@ def seed_summary(seed_series, seed_windows=None, times=SEED_TIMES):
                            "window_speed_m_s": seed_windows.get(m, {}).get(k, {}).get(t)}
             per[m] = vals
             if vals:
-                got = True
                 row[m] = {q: mean_sd([v[q] for v in vals.values()])
                           for q in ("mass_out_g", "dense_front_m", "speed_plane_m_s", "window_speed_m_s")}
-        if not got:
+        if not any(per.values()):
             continue
         both = sorted(set(per.get("cdt", {})) & set(per.get("epsd2", {})))
         if both:
