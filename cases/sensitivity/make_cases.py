@@ -126,6 +126,12 @@ for inlet in ("rate", "drop"):
     for name, over in VARIANTS:
         if name in ("control", "mu_s_minus20", "d_plus20", "d_minus20"):
             write("quick", name, over, inlet=inlet)
+# Session 37: e +-20% and mu_s +20% on the falling stream. The quick strip's e +20% runs 0.20%
+# faster where Table 2.3 has 0.42% slower; a stream that lands on the plane is fed by impacts,
+# which the box at 1 m/s along the slope is not, so e may act there with the thesis's sign.
+for name, over in VARIANTS:
+    if name in ("e_plus20", "e_minus20", "mu_s_plus20"):
+        write("quick", name, over, inlet="drop")
 # Session 35: both inlets fed a fixed particle-number rate, for the control and the two d_p variants.
 for inlet in ("raten", "dropn"):
     for name, over in VARIANTS:
