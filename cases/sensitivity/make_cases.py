@@ -128,7 +128,8 @@ for inlet in ("rate", "drop"):
             write("quick", name, over, inlet=inlet)
 # Session 37: e +-20% and mu_s +20% on the falling stream. The quick strip's e +20% runs 0.20%
 # faster where Table 2.3 has 0.42% slower; a stream that lands on the plane is fed by impacts,
-# which the box at 1 m/s along the slope is not, so e may act there with the thesis's sign.
+# which the box at 1 m/s along the slope is not, so e might act there with the thesis's sign. Measured
+# (2 seeds): it does not, V rises with e on both sides (docs/cases/sensitivity.md "Session 37").
 for name, over in VARIANTS:
     if name in ("e_plus20", "e_minus20", "mu_s_plus20"):
         write("quick", name, over, inlet="drop")
