@@ -4,6 +4,9 @@
    their seed and the checkpoint interval; a run stopped with its checkpoint is resumed from it; a
    completed run is left alone; a directory with neither is refused, naming it.
    A directory a process on this machine still writes (`--out DIR` in its command line) is refused.
+   --duration-s: a run completed shorter is continued from its final.h5 with the longer duration
+   (or from its checkpoint.h5 when that is newer: the continuation was stopped), one completed as
+   far is left alone, and a duration that is not positive is refused.
 2. The stop: run_all on stand-in children (this file run as a child: it sleeps, and on SIGTERM
    writes the checkpoint and exits 3, as gransol does). A SIGTERM to the parent reaches every
    running child, each leaves its checkpoint, and the runs not yet begun are not started.
@@ -81,6 +84,54 @@ finally:
     holder.wait()
 rc, out, cmds = dry("--models", "epsd2")
 check("the same directory once that process is gone: planned", rc == 0 and any("--out " + live + " " in c for c in cmds), out)
+
+# --duration-s: take completed runs further
+ext = os.path.join(work, "ext")
+os.makedirs(ext)
+
+
+def dry_ext(*extra):
+    p = subprocess.run([sys.executable, os.path.join(scripts, "hopper_seeds.py"), ext, "--seeds", "1",
+                        "--gransol", "/nonexistent/gransol", "--dry-run", *extra], capture_output=True, text=True)
+    return p.returncode, p.stdout + p.stderr, [l for l in p.stdout.splitlines() if " run " in l]
+
+
+def completed_run(d, t_end_s):
+    os.makedirs(os.path.join(d, "checkpoints"), exist_ok=True)
+    json.dump({"status": "completed", "observables": {"t_end_s": t_end_s}}, open(os.path.join(d, "summary.json"), "w"))
+    for name, mtime in (("checkpoint.h5", 1000), ("final.h5", 2000)):   # final.h5 written last, as gransol does
+        f = os.path.join(d, "checkpoints", name)
+        open(f, "w").close()
+        os.utime(f, (mtime, mtime))
+
+
+short, far = os.path.join(ext, "quick_cdt"), os.path.join(ext, "quick_epsd2")
+completed_run(short, 5.0149995001055663)
+completed_run(far, 6.0149995)
+rc, out, cmds = dry_ext()
+check("no --duration-s: completed runs left alone", rc == 0 and cmds == [] and "0 run(s) to do" in out, out)
+rc, out, cmds = dry_ext("--duration-s", "5.015")
+check("--duration-s 5.015: a run that reached 5.015 s (to within a step) is left alone", rc == 0 and cmds == [], out)
+rc, out, cmds = dry_ext("--duration-s", "6.015")
+check("--duration-s 6.015: only the shorter run, continued from final.h5 with the longer duration",
+      rc == 0 and len(cmds) == 1 and ("--out " + short + " ") in cmds[0] and "run.duration_s=6.015" in cmds[0]
+      and cmds[0].endswith("--restart " + os.path.join(short, "checkpoints", "final.h5")), out)
+check("--duration-s 6.015: listed as continued", "cdt seed 1 (continued to 6.015 s)" in out, out)
+os.utime(os.path.join(short, "checkpoints", "checkpoint.h5"), (3000, 3000))   # the continuation was stopped part-way
+rc, out, cmds = dry_ext("--duration-s", "6.015")
+check("--duration-s: a stopped continuation resumes from its newer checkpoint.h5", len(cmds) == 1 and
+      cmds[0].endswith("--restart " + os.path.join(short, "checkpoints", "checkpoint.h5")), out)
+rc, out, cmds = dry_ext("--duration-s", "7")
+check("--duration-s 7: both runs continued", rc == 0 and len(cmds) == 2 and all("run.duration_s=7.0" in c for c in cmds), out)
+rc, out, cmds = dry_ext("--duration-s", "-1")
+check("--duration-s -1: refused", rc != 0 and "--duration-s" in out, out)
+stopped_ext = os.path.join(ext, "quick_cdt_s2")
+os.makedirs(os.path.join(stopped_ext, "checkpoints"))
+open(os.path.join(stopped_ext, "checkpoints", "checkpoint.h5"), "w").close()
+rc, out, cmds = dry_ext("--seeds", "2", "--models", "cdt", "--duration-s", "6.015")
+check("--duration-s: a run stopped before its first end resumes from checkpoint.h5 with the duration",
+      rc == 0 and len(cmds) == 1 and "run.duration_s=6.015" in cmds[0] and
+      cmds[0].endswith("--restart " + os.path.join(stopped_ext, "checkpoints", "checkpoint.h5")), out)
 
 # 2. the stop
 stop_dir = os.path.join(work, "stop")
