@@ -253,14 +253,22 @@ def mass_flow_finding(flows):
         going = " and ".join(m.upper() for m, f in flows.items() if f.get("in_progress"))
         row.update(measured=f"not steady yet ({going} still running: no mass_out.csv yet)", verdict="not reached")
         return row
-    if not flows or not all(f.get("steady_found") for f in flows.values()):
+    if not flows or not any(f.get("steady_found") for f in flows.values()):
         ends = ", ".join(f"{m.upper()} {f.get('mass_flow_g_per_s', 0):.2f} g/s over {f.get('mass_flow_window_from_s', 0):.2f}-"
                          f"{f.get('t_end_s', 0):.2f} s" for m, f in flows.items())
         row.update(measured=f"not steady yet ({ends})" if flows else "-", verdict="not reached")
         return row
+    # One model steady and the other still filling is a result too (session 38: CDT's plane
+    # settles after 5 s, EPSD2's slower bed has not reached the outlet): the number for the one,
+    # "not steady yet" with its rate so far for the other.
     cells = [f"{m.upper()} {f['mass_flow_g_per_s']:.2f} g/s ({100 * (f['mass_flow_g_per_s'] / EXPERIMENT_G_S - 1):+.1f}%), "
-             f"beta_0 {f['beta0_g']:.1f} g, steady from {f['t_steady_s']:.2f} s" for m, f in flows.items()]
-    row.update(measured="; ".join(cells), verdict="measured (one seed; see the spread caveat)")
+             f"beta_0 {f['beta0_g']:.1f} g, steady from {f['t_steady_s']:.2f} s" if f.get("steady_found") else
+             f"{m.upper()} not steady yet ({f.get('mass_flow_g_per_s', 0):.2f} g/s over "
+             f"{f.get('mass_flow_window_from_s', 0):.2f}-{f.get('t_end_s', 0):.2f} s)" for m, f in flows.items()]
+    steady = [m.upper() for m, f in flows.items() if f.get("steady_found")]
+    verdict = ("measured (one seed; see the spread caveat)" if len(steady) == len(flows) else
+               f"measured for {' and '.join(steady)} only (one seed; see the spread caveat)")
+    row.update(measured="; ".join(cells), verdict=verdict)
     return row
 
 

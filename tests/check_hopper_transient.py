@@ -202,6 +202,12 @@ mf = ht.mass_flow_finding({"cdt": {"steady_found": 1, "mass_flow_g_per_s": 11.43
                            "epsd2": {"steady_found": 1, "mass_flow_g_per_s": 13.97, "beta0_g": -40.0, "t_steady_s": 3.0}})
 check("steady flows against 12.7 g/s: -10.0% and +10.0%", "11.43 g/s (-10.0%)" in mf["measured"]
       and "13.97 g/s (+10.0%)" in mf["measured"] and mf["verdict"].startswith("measured"))
+mfm = ht.mass_flow_finding({"cdt": {"steady_found": 1, "mass_flow_g_per_s": 12.7, "beta0_g": -42.1, "t_steady_s": 5.2},
+                            "epsd2": {"steady_found": 0, "mass_flow_g_per_s": 1.7, "mass_flow_window_from_s": 3.0, "t_end_s": 6.0}})
+check("one model steady, the other not: the number for the one, 'not steady yet' with its rate for the other",
+      "CDT 12.70 g/s (+0.0%)" in mfm["measured"] and "steady from 5.20 s" in mfm["measured"]
+      and "EPSD2 not steady yet (1.70 g/s over 3.00-6.00 s)" in mfm["measured"]
+      and mfm["verdict"] == "measured for CDT only (one seed; see the spread caveat)")
 # Hopper discharge: the synthetic runs have one row past t = 0, too few for a rate.
 check("one row past t = 0: no discharge rate", ht.discharge_rate(js["cdt"]) is None)
 ser_d = {"mass_flow_scale": 25.4, "rows": [{"t_s": 0.0, "mass_hopper_kg": 5e-5}, {"t_s": 0.5, "mass_hopper_kg": 5e-5},
