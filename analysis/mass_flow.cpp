@@ -40,16 +40,30 @@ SteadyMassFlow steady_mass_flow(const std::vector<double>& out_t_any, const std:
   for (size_t b = nb / 2; b < nb; ++b) half += rate[b];
   half = nb - nb / 2 > 0 ? half / double(nb - nb / 2) : 0;
   r.window_from_s = 0.5 * t_end;
-  for (size_t k = 0; half > 0 && k + 3 < nb && double(nb - k) * c.bin_s >= c.min_window * t_end; ++k) {
+  // The band and trend test on the bins from k on, against `ref`.
+  auto passes = [&](size_t k, double ref) {
     bool in_band = true;
-    for (size_t b = k; b < nb && in_band; ++b) in_band = std::fabs(rate[b] - half) <= c.band * half;
-    if (!in_band) continue;
+    for (size_t b = k; b < nb && in_band; ++b) in_band = std::fabs(rate[b] - ref) <= c.band * ref;
+    if (!in_band) return false;
     std::vector<double> tc, rr;
     double mean = 0;
     for (size_t b = k; b < nb; ++b) { tc.push_back((double(b) + 0.5) * c.bin_s); rr.push_back(rate[b]); mean += rate[b]; }
     mean /= double(rr.size());
     const double change = std::fabs(line_fit(tc, rr).first) * (t_end - double(k) * c.bin_s) / std::max(mean, 1e-300);
-    if (change <= c.trend) {
+    return change <= c.trend;
+  };
+  if (std::isfinite(c.window_from_s)) {
+    // The window given: its first whole bin, its bins' own mean as the reference.
+    const size_t k = size_t(std::max(0.0, std::ceil(c.window_from_s / c.bin_s - 1e-9)));
+    double mean = 0;
+    for (size_t b = k; b < nb; ++b) mean += rate[b];
+    if (k + 3 <= nb) mean /= double(nb - k);
+    r.steady = k + 3 <= nb && mean > 0 && passes(k, mean);
+    r.t_steady_s = c.window_from_s;
+    r.window_from_s = c.window_from_s;
+  }
+  for (size_t k = 0; !std::isfinite(c.window_from_s) && half > 0 && k + 3 < nb && double(nb - k) * c.bin_s >= c.min_window * t_end; ++k) {
+    if (passes(k, half)) {
       r.steady = true;
       r.t_steady_s = double(k) * c.bin_s;
       r.window_from_s = r.t_steady_s;

@@ -3,6 +3,7 @@
 // m(t) = beta_1 t + beta_0 of the mass out after t_s (thesis Eq. 3.11, Table 3.9) and the
 // inlet-outlet mass-rate difference over the same window (Table 3.10). Free functions over plain
 // vectors so a test can call them on a constructed signal.
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -16,6 +17,13 @@ struct SteadyCriteria {
   double min_window = 0.25; // the steady window must cover at least this fraction of the run (else any
                             // smoothly rising rate looks flat over its last few bins)
   double grid_s = 0.01;    // the cumulative mass is sampled on this grid for the fit (Appendix A.5.1: dt = 0.01 s)
+  // A fit window given instead of searched for (s; NaN: search). Appendix A.5.1 hard-codes its fit
+  // windows and the thesis chose t_s by eye; a flow that settles late in its run (the Chapter 2
+  // hopper's plane, session 38: steady from about 4.75 s of 6 s) can never pass the search above,
+  // whose reference is the mean of the run's second half. With a window given, the same band and
+  // trend test is applied to the bins starting at or after it, against their own mean, and
+  // min_window does not apply: `steady` then says whether the given window passes.
+  double window_from_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SteadyMassFlow {

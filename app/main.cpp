@@ -126,10 +126,16 @@ static int cmd_mass_flow(const std::string& dir, double scale, const analysis::S
     }
   }
   const double t_end = ts["t_s"].empty() ? 0 : ts["t_s"].back();
+  if (std::isfinite(crit.window_from_s) && !(crit.window_from_s >= 0 && crit.window_from_s + 3 * crit.bin_s <= t_end)) {
+    std::fprintf(stderr, "gransol mass-flow: --from %g: the window must start at 0 s or later and leave at least three "
+                 "%g s bins before the run's end, %g s (%s/timeseries.csv)\n", crit.window_from_s, crit.bin_s, t_end, dir.c_str());
+    return 2;
+  }
   const auto f = analysis::steady_mass_flow(out["t_s"], out["mass_kg"], ts["t_s"], ts["mass_in_kg"], t_end, crit);
   auto j = [](double x) { return json_number(x, 10); };
   std::cout << "{\"dir\": \"" << dir << "\", \"t_end_s\": " << j(t_end) << ", \"steady_bin_s\": " << j(crit.bin_s)
             << ", \"steady_band\": " << j(crit.band) << ", \"events\": " << f.events;
+  if (std::isfinite(crit.window_from_s)) std::cout << ", \"window_given_from_s\": " << j(crit.window_from_s);
   for (auto& [key, val] : analysis::mass_flow_summary(f, scale)) std::cout << ", \"" << key << "\": " << j(val);
   std::cout << "}\n";
   return 0;
@@ -234,7 +240,8 @@ int main(int argc, char** argv) {
   double mflow_until = 0;
   mflow->add_option("--until", mflow_until, "treat the run as ended at this time, s (compare runs on a common window)");
   mflow->add_option("--bin", mflow_crit.bin_s, "steady test: outlet-rate bin width, s (default 0.04)");
-  mflow->add_option("--band", mflow_crit.band, "steady test: every later bin within this fraction of the final-half mean (default 0.15)");
+  mflow->add_option("--band", mflow_crit.band, "steady test: every later bin within this fraction of the final-half mean (with --from: of the window's own mean) (default 0.15)");
+  mflow->add_option("--from", mflow_crit.window_from_s, "fit window from this time, s, instead of the searched t_s (Appendix A.5.1's fixed windows); steady_found then says whether that window passes the band and trend test");
   mflow->add_option("--trend", mflow_crit.trend, "steady test: largest linear trend of the rate over the rest of the run (default 0.05)");
 
   auto* sprof = app.add_subcommand("surface-velocity", "free-surface velocity along the plane in sections at given times (Figure 2.12) as JSON");

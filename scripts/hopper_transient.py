@@ -236,12 +236,33 @@ def surface_profiles(gransol, run_dir, t_last, times=FIG_2_12_TIMES, window=PIV_
     return {t: next(p for p in js["profiles"] if abs(p["t_s"] - t) < 1e-9) for t in reached}
 
 
+# The plane's steady window (session 38). `gransol mass-flow`'s search for t_s takes the mean rate
+# of the run's second half as its reference, so a plane that settles at about 4.75 s of a 6 s run
+# can never pass it (analysis/mass_flow.hpp). The thesis chose t_s by eye and its Appendix A.5.1
+# hard-codes the fit windows; this window was chosen by eye the same way, from seed 1 CDT's outflow
+# in 0.25 s windows (3.0, 5.0, 7.2, 11.4 g/s from 3.75 s, then 14.8, 13.0, 15.2, 13.0, 15.3 g/s
+# from 4.75 to 6 s), and `gransol mass-flow --from` then tests it: every bin from it within 15% of
+# the window's mean and a linear trend under 5%. The bins are 0.2 s, as for the Chapter 3 strip's
+# long runs (scripts/long_run_table.py): in the 2 mm strip a 0.04 s bin holds about 136 spheres at
+# 14 g/s full width, a Poisson spread of 8.6%, so the 15% band is under 2 sd of counting noise (seen:
+# 8 of 31 bins outside it, and none of 6 with 0.2 s bins, over 4.75-6 s).
+PLANE_STEADY_FROM_S = 4.75
+PLANE_STEADY_BIN_S = 0.2
+
+
 def mass_flow(gransol, run_dir):
-    """`gransol mass-flow RUN`: the Eq. 3.11 trendline after the steady-state onset, full width; or
-    {"in_progress": True} for a run still going, which has written no mass_out.csv yet."""
+    """`gransol mass-flow RUN --from PLANE_STEADY_FROM_S --bin PLANE_STEADY_BIN_S`: the Eq. 3.11
+    trendline over the plane's steady window, full width, and whether that window passes the steady
+    test; for a run too short for that window (gransol refuses it), the search for an onset, which
+    such a run does not pass; or {"in_progress": True} for a run still going (no mass_out.csv yet)."""
     if not os.path.isfile(os.path.join(run_dir, "mass_out.csv")):
         return {"in_progress": True}
-    return gransol_json(gransol, "mass-flow", run_dir)
+    try:
+        return gransol_json(gransol, "mass-flow", run_dir, "--from", repr(PLANE_STEADY_FROM_S), "--bin", repr(PLANE_STEADY_BIN_S))
+    except RuntimeError as e:
+        if "--from" not in str(e):
+            raise
+        return gransol_json(gransol, "mass-flow", run_dir)
 
 
 def mass_flow_finding(flows):
@@ -261,8 +282,13 @@ def mass_flow_finding(flows):
     # One model steady and the other still filling is a result too (session 38: CDT's plane
     # settles after 5 s, EPSD2's slower bed has not reached the outlet): the number for the one,
     # "not steady yet" with its rate so far for the other.
+    def onset(f):
+        if f.get("window_given_from_s") is not None:
+            return (f"over {f['t_steady_s']:.2f}-{f.get('t_end_s', 0):.2f} s (window chosen by eye, as the thesis's; "
+                    f"passes the steady test at {f.get('steady_bin_s', 0):g} s bins)")
+        return f"steady from {f['t_steady_s']:.2f} s"
     cells = [f"{m.upper()} {f['mass_flow_g_per_s']:.2f} g/s ({100 * (f['mass_flow_g_per_s'] / EXPERIMENT_G_S - 1):+.1f}%), "
-             f"beta_0 {f['beta0_g']:.1f} g, steady from {f['t_steady_s']:.2f} s" if f.get("steady_found") else
+             f"beta_0 {f['beta0_g']:.1f} g, {onset(f)}" if f.get("steady_found") else
              f"{m.upper()} not steady yet ({f.get('mass_flow_g_per_s', 0):.2f} g/s over "
              f"{f.get('mass_flow_window_from_s', 0):.2f}-{f.get('t_end_s', 0):.2f} s)" for m, f in flows.items()]
     steady = [m.upper() for m, f in flows.items() if f.get("steady_found")]

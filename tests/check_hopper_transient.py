@@ -196,6 +196,28 @@ check("the report with a binary: a Figure 2.12 table marked not reached, and the
 check("the mass flow not steady is said so, with the rate so far",
       doc["findings"][5]["verdict"] == "not reached" and "CDT 0.25 g/s over 0.05-0.10 s" in doc["findings"][5]["measured"])
 check("a run still going (no mass_out.csv): its mass flow is not asked for", ht.mass_flow(fake, os.path.join(WORK, "old_binary")) == {"in_progress": True})
+# The plane's steady window: asked with --from 4.75 --bin 0.2; a run too short for it (gransol
+# refuses the window, exit 2, naming --from) is asked for the search instead.
+for refuses in (False, True):
+    fk = os.path.join(WORK, f"fake_mass_flow_{int(refuses)}")
+    with open(fk, "w") as f:
+        f.write("#!/usr/bin/python3\nimport json, sys\na = sys.argv[1:]\n"
+                "open(sys.argv[0] + '.args', 'a').write(' '.join(a) + '\\n')\n"
+                + ("if '--from' in a:\n    sys.stderr.write('gransol mass-flow: --from 4.75: the window must start ...')\n    sys.exit(2)\n"
+                   if refuses else "") +
+                "print(json.dumps({'steady_found': 0, 'mass_flow_g_per_s': 1.0}))\n")
+    os.chmod(fk, 0o755)
+    ht.mass_flow(fk, os.path.join(WORK, "quick_cdt"))
+    asked = open(fk + ".args").read().splitlines()
+    if refuses:
+        check("a run too short for the window: the search asked next", len(asked) == 2 and "--from" in asked[0]
+              and asked[1] == "mass-flow " + os.path.join(WORK, "quick_cdt"))
+    else:
+        check("the plane's window asked: --from 4.75 --bin 0.2", asked == ["mass-flow " + os.path.join(WORK, "quick_cdt") + " --from 4.75 --bin 0.2"])
+mfw = ht.mass_flow_finding({"cdt": {"steady_found": 1, "mass_flow_g_per_s": 14.06, "beta0_g": -57.0, "t_steady_s": 4.75,
+                                    "window_given_from_s": 4.75, "t_end_s": 6.015, "steady_bin_s": 0.2}})
+check("a window given: said so, with its span and bins", "CDT 14.06 g/s (+10.7%)" in mfw["measured"]
+      and "over 4.75-6.01 s (window chosen by eye" in mfw["measured"] and "0.2 s bins" in mfw["measured"])
 mfp = ht.mass_flow_finding({"cdt": {"steady_found": 0, "mass_flow_g_per_s": 0.25}, "epsd2": {"in_progress": True}})
 check("a run still going: the mass-flow finding says so", mfp["verdict"] == "not reached" and "EPSD2 still running" in mfp["measured"])
 mf = ht.mass_flow_finding({"cdt": {"steady_found": 1, "mass_flow_g_per_s": 11.43, "beta0_g": -30.0, "t_steady_s": 2.5},

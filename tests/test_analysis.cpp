@@ -501,3 +501,42 @@ TEST_CASE("steady mass flow: t_s, the Eq. 3.11 trendline and the inlet-outlet di
   CHECK(h.inflow_kg_s == 0.0);
   CHECK(std::isnan(h.inlet_outlet_diff_pct));
 }
+
+// A flow that settles late in its run, shaped as the Chapter 2 hopper's plane (session 38): outflow
+// 0.1 R until 3.75 s, rising linearly to R at 4.75 s, then R to the end (6 s), in events of 1e-7 kg.
+// Analytically the mass out after 4.75 s is R t + (0.375 + 0.1 + 0.45 - 4.75) R = R t - 3.825 R.
+// The search cannot find it: its reference, the mean rate over 3-6 s, is 0.625 R, and the plateau
+// is 60% above it. A window given at 4.75 s passes the same band and trend test against its own
+// mean and fits the plateau; one given at 4 s holds the ramp and does not pass.
+TEST_CASE("steady mass flow: a window given instead of searched for (Appendix A.5.1's fixed windows)", "[analysis]") {
+  const double R = 0.8e-3, m = 1e-7, t_end = 6.0, dt = 1e-5;
+  auto rate = [&](double t) { return t < 3.75 ? 0.1 * R : t < 4.75 ? R * (0.1 + 0.9 * (t - 3.75)) : R; };
+  std::vector<double> ot, om, it, im;
+  double cum = 0;
+  long k = 1;
+  for (double t = 0; t < t_end; t += dt) {
+    cum += rate(t + 0.5 * dt) * dt;  // midpoint rule: exact for the piecewise-linear rate but at the two kinks
+    while (cum >= double(k) * m) { ot.push_back(t + dt); om.push_back(m); ++k; }
+  }
+  for (double t = 0; t <= t_end + 1e-12; t += 0.01) { it.push_back(t); im.push_back(0.02); }  // a one-off fill
+  const auto searched = analysis::steady_mass_flow(ot, om, it, im, t_end);
+  CHECK_FALSE(searched.steady);
+  CHECK(searched.window_from_s == Approx(3.0));
+  analysis::SteadyCriteria given;
+  given.window_from_s = 4.75;
+  const auto f = analysis::steady_mass_flow(ot, om, it, im, t_end, given);
+  CHECK(f.steady);
+  CHECK(f.t_steady_s == 4.75);
+  CHECK(f.window_from_s == 4.75);
+  CHECK(f.beta1_kg_s == Approx(R).epsilon(0.005));
+  CHECK(f.beta0_kg == Approx(-3.825 * R).epsilon(0.005));
+  CHECK(f.events == Approx(R * 1.25 / m).epsilon(0.01));
+  given.window_from_s = 4.0;  // the ramp's upper 3/4 inside: its first bins are far below the window's mean
+  const auto g = analysis::steady_mass_flow(ot, om, it, im, t_end, given);
+  CHECK_FALSE(g.steady);
+  CHECK(g.window_from_s == 4.0);
+  // The fit still runs on the window given, steady or not: the ramp's slower outflow pulls its slope below R.
+  CHECK(g.beta1_kg_s < 0.98 * R);
+  given.window_from_s = 5.9;  // fewer than three bins left: not steady (the CLI refuses such a window)
+  CHECK_FALSE(analysis::steady_mass_flow(ot, om, it, im, t_end, given).steady);
+}
