@@ -44,6 +44,10 @@ set_tests_properties(window_rates_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPR
 add_test(NAME figure3_7_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_figure3_7.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/figure3_7_check)
 set_tests_properties(figure3_7_on_synthetic_runs PROPERTIES PASS_REGULAR_EXPRESSION "all figure3_7 checks passed")
+# `gransol mass-flow` on a hand-made run directory: the searched onset, a window given with --from, and --from refused when it leaves under three bins or starts before 0 s.
+add_test(NAME mass_flow_cli_window
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_mass_flow_cli.py $<TARGET_FILE:gransol> ${CMAKE_BINARY_DIR}/mass_flow_cli_check)
+set_tests_properties(mass_flow_cli_window PROPERTIES PASS_REGULAR_EXPRESSION "all mass-flow CLI checks passed" TIMEOUT 60)
 # The hopper's transient measures (scripts/hopper_transient.py: fronts, masses, speeds) on two synthetic runs built by hand.
 add_test(NAME hopper_transient_on_synthetic_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_hopper_transient.py ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/hopper_transient_check)
