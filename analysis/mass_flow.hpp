@@ -19,7 +19,7 @@ struct SteadyCriteria {
   double grid_s = 0.01;    // the cumulative mass is sampled on this grid for the fit (Appendix A.5.1: dt = 0.01 s)
   // A fit window given instead of searched for (s; NaN: search). Appendix A.5.1 hard-codes its fit
   // windows and the thesis chose t_s by eye; a flow that settles late in its run (the Chapter 2
-  // hopper's plane, session 38: steady from about 4.75 s of 6 s) can never pass the search above,
+  // hopper's plane, session 38: its outflow levels off at about 4.75 s of a 6 s run) can never pass the search above,
   // whose reference is the mean of the run's second half. With a window given, the same band and
   // trend test is applied to the bins starting at or after it, against their own mean, and
   // min_window does not apply: `steady` then says whether the given window passes.

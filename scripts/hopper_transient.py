@@ -242,7 +242,9 @@ def surface_profiles(gransol, run_dir, t_last, times=FIG_2_12_TIMES, window=PIV_
 # hard-codes the fit windows; this window was chosen by eye the same way, from seed 1 CDT's outflow
 # in 0.25 s windows (3.0, 5.0, 7.2, 11.4 g/s from 3.75 s, then 14.8, 13.0, 15.2, 13.0, 15.3 g/s
 # from 4.75 to 6 s), and `gransol mass-flow --from` then tests it: every bin from it within 15% of
-# the window's mean and a linear trend under 5%. The bins are 0.2 s, as for the Chapter 3 strip's
+# the window's mean and a linear trend under 5%. It passed to 6 s (14.06 g/s) and failed once the
+# run went on to 7 s (14.6 g/s over 4.75-7 s, 15.5 over 6-7 s, the plane's bed still draining):
+# the test decides, the window only says where to look (docs/cases/hopper.md, "Session 38"). The bins are 0.2 s, as for the Chapter 3 strip's
 # long runs (scripts/long_run_table.py): in the 2 mm strip a 0.04 s bin holds about 136 spheres at
 # 14 g/s full width, a Poisson spread of 8.6%, so the 15% band is under 2 sd of counting noise (seen:
 # 8 of 31 bins outside it, and none of 6 with 0.2 s bins, over 4.75-6 s).
@@ -279,8 +281,8 @@ def mass_flow_finding(flows):
                          f"{f.get('t_end_s', 0):.2f} s" for m, f in flows.items())
         row.update(measured=f"not steady yet ({ends})" if flows else "-", verdict="not reached")
         return row
-    # One model steady and the other still filling is a result too (session 38: CDT's plane
-    # settles after 5 s, EPSD2's slower bed has not reached the outlet): the number for the one,
+    # One model steady and the other still filling is a result too (session 38, to 6 s: CDT's
+    # plane window passed, EPSD2's slower bed had not reached the outlet): the number for the one,
     # "not steady yet" with its rate so far for the other.
     def onset(f):
         if f.get("window_given_from_s") is not None:
