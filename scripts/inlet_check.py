@@ -12,7 +12,12 @@ inlets, cases/sensitivity/make_cases.py:
         control at half the feed (0.60 kg/s), since neither inlet delivers 1.728 x 1.20 kg/s
 
   inlet_check.py RUN [RUN ...] [--roi-mm 35 65] [--from-s box=0.09 rate=0.09 drop=0.24 raten=0.09 dropn=0.24]
-                 [--to-s drop=0.32 dropn=0.32] [--about TEXT] [--json OUT]
+                 [--to-s drop=0.32 dropn=0.32] [--merge RECORD] [--about TEXT] [--json OUT]
+
+--merge RECORD keeps the rows of an earlier record (its --json) beside the new runs' rows, so a
+record can grow by a few seeds after the earlier runs' directories are gone (each session's machine
+starts empty). A new run replaces the recorded row of the same inlet, variant and seed. The record's
+ROI and windows must be the ones given now, since rows read over other windows do not pair.
 
 Each RUN is a completed run directory of quick_<variant>.toml or check_inlet_<inlet>_<variant>.toml
 (its case.toml names both; its seed is read from its snapshots). Per run: V, Table 2.3's observable
@@ -87,6 +92,25 @@ def summarise(rows):
     return res
 
 
+def merge_rows(record, rows, roi_mm, t0s, t1s):
+    """RECORD's rows (an earlier --json record, dict) followed by ROWS, a row of ROWS replacing the
+    recorded one with the same (inlet, variant, seed). Raises ValueError when the record's ROI
+    (mm), --from-s or --to-s (s, per inlet) differ from the ones given, or when two of ROWS share
+    an (inlet, variant, seed)."""
+    for key, now in (("roi_mm", [float(x) for x in roi_mm]), ("from_s", t0s), ("to_s", t1s)):
+        was = record.get(key)
+        was = [float(x) for x in was] if key == "roi_mm" and was is not None else was
+        if was != now:
+            raise ValueError(f"the record's {key} is {was}, the runs are read with {now}: rows over other windows do not pair")
+    key = lambda r: (r["inlet"], r["variant"], r["seed"])
+    new = {}
+    for r in rows:
+        if key(r) in new:
+            raise ValueError(f"{new[key(r)]['run']} and {r['run']} are both {key(r)}")
+        new[key(r)] = r
+    return [r for r in record.get("rows", []) if key(r) not in new] + list(rows)
+
+
 def table_lines(summary):
     """summarise()'s result as a Markdown table, inlets in INLETS order, the control first."""
     def ms(st, f="{:.4f}", pct=False):
@@ -115,7 +139,8 @@ def main():
     ap.add_argument("--from-s", nargs="+", default=["box=0.09", "rate=0.09", "drop=0.24", "raten=0.09", "dropn=0.24"],
                     help="window start per inlet, INLET=SECONDS")
     ap.add_argument("--to-s", nargs="+", default=[], help="window end per inlet, INLET=SECONDS (default: the run's end)")
-    ap.add_argument("--about", help="recorded: a note on the runs (their build)")
+    ap.add_argument("--merge", metavar="RECORD", help="keep the rows of this earlier --json record (a new run replaces its seed's row)")
+    ap.add_argument("--about", help="recorded: a note on the runs (their build); with --merge, added to the record's note")
     ap.add_argument("--json")
     a = ap.parse_args()
     def per_inlet(opt, items):
@@ -128,6 +153,16 @@ def main():
         return out
     t0s, t1s = per_inlet("--from-s", a.from_s), per_inlet("--to-s", a.to_s)
     x0, x1 = a.roi_mm[0] * 1e-3, a.roi_mm[1] * 1e-3
+    record = None
+    if a.merge:
+        try:
+            record = json.load(open(a.merge))
+        except (OSError, ValueError) as e:
+            sys.exit(f"inlet_check.py: --merge {a.merge}: {e}")
+        try:  # the windows are checked before any run is read
+            merge_rows(record, [], a.roi_mm, t0s, t1s)
+        except ValueError as e:
+            sys.exit(f"inlet_check.py: --merge {a.merge}: {e}")
     rows = []
     for r in a.runs:
         summ = os.path.join(r, "summary.json")
@@ -150,10 +185,16 @@ def main():
                          V_m_s=st["V_m_s"], V_first_half_m_s=st["V_first_half_m_s"], V_second_half_m_s=st["V_second_half_m_s"],
                          n_in_roi=st["n_in_roi"], window_s=[st["snapshots"][0], st["snapshots"][-1]],
                          feed_kg_s=fin, outflow_kg_s=fout, mass_behind_kg=obs.get("insert_inlet_stream_mass_behind_kg")))
+    if record is not None:
+        try:
+            rows = merge_rows(record, rows, a.roi_mm, t0s, t1s)
+        except ValueError as e:
+            sys.exit(f"inlet_check.py: --merge {a.merge}: {e}")
     summary = summarise(rows)
     out = {"roi_mm": a.roi_mm, "from_s": t0s, "to_s": t1s, "rows": rows, "summary": summary}
-    if a.about:
-        out["_about"] = a.about
+    about = [x for x in ((record or {}).get("_about"), a.about) if x]
+    if about:
+        out["_about"] = ". ".join(about)
     print(f"V in x in [{a.roi_mm[0]:g}, {a.roi_mm[1]:g}] mm from " + ", ".join(f"{k} {v:g} s" for k, v in t0s.items())
           + "".join(f"; {k} to {v:g} s" for k, v in t1s.items()))
     print("\n".join(table_lines(summary)))

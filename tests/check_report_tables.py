@@ -419,6 +419,27 @@ itl = ic.table_lines(isum)
 check("table_lines: box before drop, the control first, the paired change with its seeds",
       [l.split(" | ")[0:2] for l in itl[2:]] == [["| box", "control"], ["| drop", "control"], ["| drop", "d_plus20"]]
       and "+0.00% +- 7.07 (2)" in itl[-1] and "+4.00%" in itl[-1] and "0.9000 +- 0.1414 (2)" in itl[3])
+# merge_rows: an earlier record's rows kept, a new run replacing the row of its own (inlet,
+# variant, seed) only; refused when the record was read over another ROI or window, or when two
+# new runs claim one seed.
+mrec = {"roi_mm": [35, 65], "from_s": {"drop": 0.24}, "to_s": {"drop": 0.32},
+        "rows": [dict(irow("drop", "control", 1, 1.0, 1.2), run="old/c1"), dict(irow("drop", "d_minus20", 1, 1.01, 1.2), run="old/d1")]}
+mnew = [dict(irow("drop", "d_minus20", 2, 1.02, 1.2), run="new/d2"), dict(irow("drop", "control", 1, 0.99, 1.2), run="new/c1")]
+mrows = ic.merge_rows(mrec, mnew, [35.0, 65.0], {"drop": 0.24}, {"drop": 0.32})
+def merge_refused(*args):
+    try:
+        ic.merge_rows(*args)
+    except ValueError:
+        return True
+    return False
+check("merge_rows: recorded rows kept, a new run replaces its seed's row and no other",
+      [r["run"] for r in mrows] == ["old/d1", "new/d2", "new/c1"])
+check("merge_rows: another ROI, window start or end, or two new runs of one seed, refused",
+      merge_refused(mrec, mnew, [30.0, 65.0], {"drop": 0.24}, {"drop": 0.32})
+      and merge_refused(mrec, mnew, [35.0, 65.0], {"drop": 0.20}, {"drop": 0.32})
+      and merge_refused(mrec, mnew, [35.0, 65.0], {"drop": 0.24}, {})
+      and merge_refused(mrec, mnew + [dict(mnew[0], run="new/d2b")], [35.0, 65.0], {"drop": 0.24}, {"drop": 0.32})
+      and not merge_refused(mrec, [], [35, 65], {"drop": 0.24}, {"drop": 0.32}))
 il = sr.inlet_lines({"roi_mm": [35, 65], "from_s": {"box": 0.09, "drop": 0.2}, "to_s": {"drop": 0.32}, "_about": "b2", "summary": isum})
 check("inlet_lines: the heading with the ROI, the windows and the note, then table_lines' table; nothing without a summary",
       any("**Other inlets**" in l and "[35, 65] mm; windows box from 0.09 s, drop from 0.2 to 0.32 s; b2):" in l for l in il)
