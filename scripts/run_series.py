@@ -1,6 +1,6 @@
 """Shared readers of gransol run directories for the report scripts (report_thesis.py,
 check_sensitivity_stiffness.py). SI units: positions m, velocities m/s, times s."""
-import glob, json, os, re
+import glob, json, math, os, re
 import numpy as np
 
 TABLE_2_3 = {  # Table 2.3, variant: (thesis mean velocity V in m/s, its change against the control in %)
@@ -517,3 +517,155 @@ def rewrite_heading_section(report, title, section, what, check=False):
         return same, f"report's {what} section {'matches' if same else 'differs from'} the JSON"
     open(report, "w").write("\n".join(new) + "\n")
     return True, f"rewrote lines {a + 1}-{b} of {report}"
+
+
+# The E/1e3 check from t = 0 against the quick strip (docs/cases/incline_hightemp.md, "Session 31"
+# and "Session 39"): both read from scripts/long_run_table.py's records, so the tables outlive the
+# run directories. STIFF_TITLE starts the report's block; it ends before STIFF_END.
+STIFF_TITLE = "**The quick form (E/1e4) against E/1e3 from t = 0**"
+STIFF_END = "**Runs taken past 2.5 s**"
+STIFF_WINDOW_EDGES = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5)
+STIFF_SPAN_S = (2.5, 3.5)  # the steady window every run of the check reaches (the cases' duration 3.5 s)
+STIFF_RECORD = "incline_stiff.json"
+
+
+def quick_records(report_dir):
+    """The quick-strip records the E/1e3 block compares with: incline_long_<T>C_history_fix.json"""
+    return sorted(glob.glob(os.path.join(report_dir, "incline_long_*C_history_fix.json")))
+
+
+def load_records(paths):
+    """One dict of scripts/long_run_table.py records from several JSON files; a run directory in two is an error"""
+    out = {}
+    for p in paths:
+        for k, v in json.load(open(p)).items():
+            if k in out:
+                raise SystemExit(f"{p}: run {k} is already in another record")
+            out[k] = v
+    return out
+
+
+def record_windows(entry):
+    """(start, end, window) of a scripts/long_run_table.py record's windows in time order, start and end
+    the rows' own times (s): a window's rate is taken between the first rows at or after its edges, so
+    its start is the previous window's to_s (0 for the first), which may differ from its nominal
+    from_s by a fraction of a row interval."""
+    ws = sorted(entry["windows"], key=lambda w: w["from_s"])
+    return [(ws[i - 1]["to_s"] if i else 0.0, w["to_s"], w) for i, w in enumerate(ws)]
+
+
+EDGE_TOL_S = 1e-3  # a window edge matches a time within this (the rows are 0.01 s apart)
+
+
+def window_rate(entry, a, b, key="outflow_g_s"):
+    """Full-width rate (g/s) over [a, b] (s) from a record's windows: their rates weighted by their
+    durations, over the windows lying inside [a, b], which must cover it; else None."""
+    ws = [(s, e, w) for s, e, w in record_windows(entry) if s >= a - EDGE_TOL_S and e <= b + EDGE_TOL_S]
+    if not ws or abs(ws[0][0] - a) > EDGE_TOL_S or abs(ws[-1][1] - b) > EDGE_TOL_S:
+        return None
+    return sum(w[key] * (e - s) for s, e, w in ws) / (ws[-1][1] - ws[0][0])
+
+
+def mass_out_at(entry, t):
+    """Full-width mass out (g) at time t (s), the sum of the record's windows' outflow x duration up
+    to t, which must be a window's end; else None."""
+    m = 0.0
+    for s, e, w in record_windows(entry):
+        m += w["outflow_g_s"] * (e - s)
+        if abs(e - t) <= EDGE_TOL_S:
+            return m
+        if e > t:
+            return None
+    return None
+
+
+def ratio_change(a, b):
+    """100 (a / b - 1) and its standard error in points, a and b [mean, sd, n] of independent seed
+    sets: first-order error propagation, SE(a/b) = (a/b) sqrt(sd_a^2 / (n_a a^2) + sd_b^2 / (n_b b^2))."""
+    r = a[0] / b[0]
+    v = (a[1] ** 2 / a[2] / a[0] ** 2 if a[1] is not None else 0.0) + (b[1] ** 2 / b[2] / b[0] ** 2 if b[1] is not None else 0.0)
+    return 100 * (r - 1), 100 * r * math.sqrt(v)
+
+
+def difference_in_se(a, b):
+    """(a - b) / SE of the difference for two independent seed sets [mean, sd, n]; None without both spreads"""
+    if a[1] is None or b[1] is None:
+        return None
+    return (a[0] - b[0]) / math.sqrt(a[1] ** 2 / a[2] + b[1] ** 2 / b[2])
+
+
+def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S):
+    """The block of the report comparing the E/1e3 strip from t = 0 (check_stiff_<T>C, records in
+    STIFF) with the quick strip's seeds (quick_<T>C at the same insertion period, records in QUICK),
+    per temperature: each E/1e3 seed's full-width outflow per 0.5 s window and over SPAN (s), the
+    inflow over SPAN, `mass-flow --bin 0.2` and the mass held at SPAN's end; mean +- sample sd per
+    form; then the E/1e3 - quick difference in standard errors and each form's change from 23 C.
+    Runs are grouped by temperature (the case name's _<T>C) and insertion period."""
+    def groups(records, kind):
+        g = {}
+        for k, e in records.items():
+            if f"_{kind}_" not in e["case"]:
+                continue
+            T = case_temperature_C(e["case"])
+            if T is not None:
+                g.setdefault((T, run_period(k, e)), []).append(dict(e, seed=run_seed(k, e)))
+        return {key: sorted(v, key=lambda e: e["seed"]) for key, v in g.items()}
+    gs, gq = groups(stiff, "check_stiff"), groups(quick, "quick")
+    a, b = span
+    edges = [x for x in STIFF_WINDOW_EDGES if x <= b + 1e-9]
+    wins = list(zip(edges[:-1], edges[1:]))
+    f2 = lambda v: "-" if v is None else f"{v:.2f}"
+    ms = lambda v: "-" if v is None else (f"{v[0]:.2f} +- {v[1]:.2f}" if v[1] is not None else f"{v[0]:.2f}")
+    lines = [STIFF_TITLE + f" (the Chapter 3 strip ten times stiffer, dt 5e-7 s, against the quick strip's E/1e4; "
+             "every run from the empty plane; full width, g/s; `scripts/long_run_table.py` records "
+             "docs/report/incline_stiff.json and incline_long_<T>C_history_fix.json; mean +- sample sd over the seeds; "
+             "`scripts/update_stiff_section.py`, docs/cases/incline_hightemp.md \"Session 39\"):", ""]
+    head = (["T, C", "run", "seeds"] + [f"out {x:g}-{y:g} s" for x, y in wins]
+            + [f"**out {a:g}-{b:g} s**", f"in {a:g}-{b:g} s", "mass out at 1.0 / 2.0 s, g", f"held at {b:g} s, g",
+               "`mass-flow --bin 0.2` (t_s; run end)"])
+    lines += ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    summary = {}
+    for key in sorted(gs):
+        T, period = key
+        quick_runs = next((v for k, v in gq.items() if k[0] == T and same_period(k[1], period)), [])
+        rows = [(f"E/1e3 seed {e['seed']}", [e]) for e in gs[key]] + [("**E/1e3**", gs[key])]
+        if quick_runs:
+            rows.append(("quick (E/1e4)", quick_runs))
+        for label, runs in rows:
+            one = len(runs) == 1
+            cell = (lambda vals: f2(vals[0])) if one else (lambda vals: ms(mean_sd(vals)))
+            c = [str(T), label, ", ".join(str(e["seed"]) for e in runs)]
+            c += [cell([window_rate(e, x, y) for e in runs]) for x, y in wins]
+            span_out = [window_rate(e, a, b) for e in runs]
+            c += [("**" + cell(span_out) + "**") if not one else cell(span_out), cell([window_rate(e, a, b, "inflow_g_s") for e in runs])]
+            c += [cell([mass_out_at(e, 1.0) for e in runs]) + " / " + cell([mass_out_at(e, 2.0) for e in runs])]
+            held = [next((w["held_g"] for w in e["windows"] if abs(w["to_s"] - b) <= EDGE_TOL_S), None) for e in runs]
+            c += [cell(held)]
+            mf = [steady_rate(e) for e in runs]
+            if one:
+                ts = mf[0]["t_steady_s"]
+                c += [f"{mf[0]['mass_flow_g_per_s']:.2f} ({'not steady' if ts is None else f'{ts:.2f} s'}; {runs[0]['t_end_s']:.1f} s)"]
+            else:
+                ends = sorted({round(e["t_end_s"], 1) for e in runs})
+                c += [ms(mean_sd([m["mass_flow_g_per_s"] for m in mf])) + f" ({sum(m['t_steady_s'] is not None for m in mf)} of "
+                      f"{len(mf)} steady; {'/'.join(f'{x:.1f}' for x in ends)} s)"]
+            lines.append("| " + " | ".join(c) + " |")
+            if label == "**E/1e3**" or label.startswith("quick"):
+                summary.setdefault(T, {})["stiff" if label == "**E/1e3**" else "quick"] = mean_sd(span_out)
+    lines += [""]
+    for T, s in sorted(summary.items()):
+        if "stiff" in s and "quick" in s and s["stiff"] and s["quick"]:
+            c, se = ratio_change(s["stiff"], s["quick"])
+            z = difference_in_se(s["stiff"], s["quick"])
+            lines.append(f"- {T} C, out {a:g}-{b:g} s: E/1e3 against quick {c:+.1f}% (SE {se:.1f} points"
+                         + (f"; the difference is {z:+.1f} standard errors" if z is not None else "") + ").")
+    if 23 in summary:
+        for T, s in sorted(summary.items()):
+            if T == 23:
+                continue
+            for form, name in (("quick", "quick (E/1e4)"), ("stiff", "E/1e3")):
+                if s.get(form) and summary[23].get(form):
+                    c, se = ratio_change(s[form], summary[23][form])
+                    lines.append(f"- {T} C against 23 C, out {a:g}-{b:g} s, {name}: {c:+.1f}% (SE {se:.1f} points; "
+                                 f"{s[form][2]} and {summary[23][form][2]} seeds).")
+    return lines + [""]

@@ -67,6 +67,11 @@ set_tests_properties(bench_json_rounds_on_tiny_bed PROPERTIES ENVIRONMENT "${GRA
 add_test(NAME report_steady_section_matches_run_table
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/update_steady_section.py --check)
 set_tests_properties(report_steady_section_matches_run_table PROPERTIES PASS_REGULAR_EXPRESSION "matches the JSON")
+# The report's block comparing the quick strip with E/1e3 from t = 0 is what the records
+# docs/report/incline_stiff.json and incline_long_<T>C_history_fix.json give (scripts/update_stiff_section.py).
+add_test(NAME report_stiff_block_matches_json
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/update_stiff_section.py --check)
+set_tests_properties(report_stiff_block_matches_json PROPERTIES PASS_REGULAR_EXPRESSION "matches the JSON")
 # The report's hopper section (Figure 2.12, the transient, section 2.4.4's findings) is what
 # docs/report/hopper_quick.json gives (scripts/update_hopper_section.py).
 add_test(NAME report_hopper_section_matches_json

@@ -462,6 +462,56 @@ check("liggghts_lines: the change against the same inlet's and seed's LIGGGHTS c
       and any("**In LIGGGHTS 3.8**" in l and "[35, 65] mm from 0.09 s; drop: from 0.24 s)" in l for l in ll)
       and sr.liggghts_lines(None) == [] and sr.liggghts_lines({"rows": []}) == [])
 
+# The E/1e3 block (run_series.stiff_check_lines): rates from the records' windows weighted by the
+# rows' own durations, mass out summed from them, the change of a ratio with its propagated error.
+def srec(case, seed, outs, ins=None, period=0.0415, drift=0.0, t_end=3.5, ts=1.2, mf=10.0):
+    """A record with 0.5 s windows from 0 whose row times run DRIFT s late per window"""
+    ws = [{"from_s": 0.5 * i, "to_s": 0.5 * (i + 1) + drift * (i + 1), "outflow_g_s": o,
+           "inflow_g_s": (ins or outs)[i], "held_g": 1.0 + 0.01 * seed} for i, o in enumerate(outs)]
+    m = {"mass_flow_g_per_s": mf, "t_steady_s": ts}
+    return {"case": case, "seed": seed, "t_end_s": t_end, "insertion_period_s": period, "windows": ws,
+            "mass_flow": {"bin 0.04 s": m, "bin 0.2 s": m}}
+
+
+wr = srec("incline_hightemp_check_stiff_23C", 1, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0], drift=0.0001)
+# window 5 runs 2.5006-3.0007 s (0.5001 s), window 6 3.0007-3.5008 s (0.5001 s): the mean of 6 and 7
+check("window_rate: the windows' rates weighted by their rows' durations over the span; None off the edges",
+      abs(rs.window_rate(wr, 2.5, 3.5) - 6.5) < 1e-12 and rs.window_rate(wr, 2.4, 3.5) is None
+      and rs.window_rate(wr, 2.5, 3.6) is None
+      and abs(rs.window_rate(srec("x_check_stiff_23C", 1, [0, 0, 0, 0, 0, 2.0, 8.0], drift=0.0), 2.5, 3.5) - 5.0) < 1e-12)
+wu = {"windows": [{"from_s": 0.0, "to_s": 0.5, "outflow_g_s": 2.0}, {"from_s": 0.5, "to_s": 1.1, "outflow_g_s": 1.0}]}
+check("window_rate: unequal windows weigh by duration ((2 x 0.5 + 1 x 0.6) / 1.1)",
+      abs(rs.window_rate(wu, 0.0, 1.1) - 1.6 / 1.1) < 1e-12)
+check("mass_out_at: outflow x duration summed to a window's end; None between ends",
+      abs(rs.mass_out_at(wu, 0.5) - 1.0) < 1e-12 and abs(rs.mass_out_at(wu, 1.1) - 1.6) < 1e-12
+      and rs.mass_out_at(wu, 0.8) is None and rs.mass_out_at(wu, 2.0) is None)
+c, se = rs.ratio_change([6.0, 1.2, 2], [12.0, 0.3, 3])
+check("ratio_change: 100 (a/b - 1) and 100 (a/b) sqrt(sd_a^2/(n_a a^2) + sd_b^2/(n_b b^2))",
+      abs(c + 50.0) < 1e-12 and abs(se - 50.0 * math.sqrt(1.44 / 2 / 36 + 0.09 / 3 / 144)) < 1e-12)
+check("difference_in_se: (a - b) / sqrt(sd_a^2/n_a + sd_b^2/n_b); None without a spread",
+      abs(rs.difference_in_se([12.0, 0.3, 3], [12.6, 0.3, 3]) + 0.6 / math.sqrt(0.06)) < 1e-12
+      and rs.difference_in_se([12.0, None, 1], [12.6, 0.3, 3]) is None)
+stiff_recs = {"/r/stiff_23C_P0.0415": srec("incline_hightemp_check_stiff_23C", 1, [0, 1, 2, 3, 4, 12.0, 12.0]),
+              "/r/stiff_23C_P0.0415_s2": srec("incline_hightemp_check_stiff_23C", 2, [0, 1, 2, 3, 4, 13.0, 13.0]),
+              "/r/stiff_800C_P0.0415": srec("incline_hightemp_check_stiff_800C", 1, [0, 1, 2, 3, 4, 6.0, 6.0], ts=None, mf=6.0),
+              "/r/stiff_800C_P0.0415_s2": srec("incline_hightemp_check_stiff_800C", 2, [0, 1, 2, 3, 4, 7.0, 7.0], mf=7.0)}
+quick_recs = {"/q/23C_P0.0415": srec("incline_hightemp_quick_23C", 1, [0, 1, 2, 3, 4, 12.0, 14.0]),
+              "/q/23C_P0.0415_s2": srec("incline_hightemp_quick_23C", 2, [0, 1, 2, 3, 4, 13.0, 15.0]),
+              "/q/23C_P0.03": srec("incline_hightemp_quick_23C", 1, [0, 1, 2, 3, 4, 99.0, 99.0], period=0.03),
+              "/q/800C_P0.0415": srec("incline_hightemp_quick_800C", 1, [0, 1, 2, 3, 4, 5.0, 5.0, 5.0, 5.0], t_end=4.5),
+              "/q/800C_P0.0415_s2": srec("incline_hightemp_quick_800C", 2, [0, 1, 2, 3, 4, 6.0, 6.0, 6.0, 6.0], t_end=4.5)}
+sl = rs.stiff_check_lines(stiff_recs, quick_recs)
+row = lambda T, label: next((l for l in sl if l.startswith(f"| {T} | {label} |")), None)
+z23 = (12.5 - 13.5) / math.sqrt(0.5 / 2 + 0.5 / 2)  # sd of (12, 13) and (13, 14) are both sqrt(0.5)
+check("stiff_check_lines: per seed and mean rows, the quick seeds of the same period only, the span from the windows",
+      sl[0].startswith(rs.STIFF_TITLE) and row(23, "E/1e3 seed 2").split(" | ")[9] == "13.00"
+      and row(23, "**E/1e3**").split(" | ")[9] == "**12.50 +- 0.71**"
+      and row(23, "quick (E/1e4)").split(" | ")[2] == "1, 2" and row(23, "quick (E/1e4)").split(" | ")[9] == "**13.50 +- 0.71**"
+      and row(800, "E/1e3 seed 1").endswith("| 6.00 (not steady; 3.5 s) |")
+      and row(800, "quick (E/1e4)").endswith("(2 of 2 steady; 4.5 s) |")
+      and f"- 23 C, out 2.5-3.5 s: E/1e3 against quick {100 * (12.5 / 13.5 - 1):+.1f}% (SE {100 * 12.5 / 13.5 * math.sqrt(0.5 / 2 / 12.5 ** 2 + 0.5 / 2 / 13.5 ** 2):.1f} points; the difference is {z23:+.1f} standard errors)." in sl
+      and f"- 800 C against 23 C, out 2.5-3.5 s, E/1e3: {100 * (6.5 / 12.5 - 1):+.1f}% (SE {100 * 6.5 / 12.5 * math.sqrt(0.5 / 2 / 6.5 ** 2 + 0.5 / 2 / 12.5 ** 2):.1f} points; 2 and 2 seeds)." in sl)
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
