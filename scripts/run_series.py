@@ -526,7 +526,9 @@ STIFF_TITLE = "**The quick form (E/1e4) against E/1e3 from t = 0**"
 STIFF_END = "**Runs taken past 2.5 s**"
 STIFF_WINDOW_EDGES = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5)
 STIFF_SPAN_S = (2.5, 3.5)  # the steady window every run of the check reaches (the cases' duration 3.5 s)
+STIFF_LATE_SPAN_S = (3.5, 5.0)  # past it, where the 800 C quick seeds were taken (session 29)
 STIFF_RECORD = "incline_stiff.json"
+STIFF_LATE_RECORD = "incline_stiff_late.json"  # E/1e3 runs continued past 3.5 s, in directories of their own
 
 
 def quick_records(report_dir):
@@ -594,36 +596,31 @@ def difference_in_se(a, b):
     return (a[0] - b[0]) / math.sqrt(a[1] ** 2 / a[2] + b[1] ** 2 / b[2])
 
 
-def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S):
-    """The block of the report comparing the E/1e3 strip from t = 0 (check_stiff_<T>C, records in
-    STIFF) with the quick strip's seeds (quick_<T>C at the same insertion period, records in QUICK),
-    per temperature: each E/1e3 seed's full-width outflow per 0.5 s window and over SPAN (s), the
-    inflow over SPAN, `mass-flow --bin 0.2` and the mass held at SPAN's end; mean +- sample sd per
-    form; then the E/1e3 - quick difference in standard errors and each form's change from 23 C.
-    Runs are grouped by temperature (the case name's _<T>C) and insertion period."""
-    def groups(records, kind):
-        g = {}
-        for k, e in records.items():
-            if f"_{kind}_" not in e["case"]:
-                continue
-            T = case_temperature_C(e["case"])
-            if T is not None:
-                g.setdefault((T, run_period(k, e)), []).append(dict(e, seed=run_seed(k, e)))
-        return {key: sorted(v, key=lambda e: e["seed"]) for key, v in g.items()}
-    gs, gq = groups(stiff, "check_stiff"), groups(quick, "quick")
+def _stiff_groups(records, kind):
+    """{(T in C, insertion period in s): [records sorted by seed]} of the records whose case name holds
+    _KIND_ and ends with _<T>C"""
+    g = {}
+    for k, e in records.items():
+        if f"_{kind}_" not in e["case"]:
+            continue
+        T = case_temperature_C(e["case"])
+        if T is not None:
+            g.setdefault((T, run_period(k, e)), []).append(dict(e, seed=run_seed(k, e)))
+    return {key: sorted(v, key=lambda e: e["seed"]) for key, v in g.items()}
+
+
+def _stiff_table(gs, gq, edges, span, with_mass_out):
+    """The rows of one E/1e3-against-quick table (see stiff_check_lines) over the 0.5 s windows
+    between EDGES and the span SPAN; returns (lines, {T: {"stiff"/"quick": [mean, sd, n]}}) of the
+    outflow over SPAN."""
     a, b = span
-    edges = [x for x in STIFF_WINDOW_EDGES if x <= b + 1e-9]
     wins = list(zip(edges[:-1], edges[1:]))
     f2 = lambda v: "-" if v is None else f"{v:.2f}"
     ms = lambda v: "-" if v is None else (f"{v[0]:.2f} +- {v[1]:.2f}" if v[1] is not None else f"{v[0]:.2f}")
-    lines = [STIFF_TITLE + f" (the Chapter 3 strip ten times stiffer, dt 5e-7 s, against the quick strip's E/1e4; "
-             "every run from the empty plane; full width, g/s; `scripts/long_run_table.py` records "
-             "docs/report/incline_stiff.json and incline_long_<T>C_history_fix.json; mean +- sample sd over the seeds; "
-             "`scripts/update_stiff_section.py`, docs/cases/incline_hightemp.md \"Session 39\"):", ""]
     head = (["T, C", "run", "seeds"] + [f"out {x:g}-{y:g} s" for x, y in wins]
-            + [f"**out {a:g}-{b:g} s**", f"in {a:g}-{b:g} s", "mass out at 1.0 / 2.0 s, g", f"held at {b:g} s, g",
-               "`mass-flow --bin 0.2` (t_s; run end)"])
-    lines += ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+            + [f"**out {a:g}-{b:g} s**", f"in {a:g}-{b:g} s"] + (["mass out at 1.0 / 2.0 s, g"] if with_mass_out else [])
+            + [f"held at {b:g} s, g", "`mass-flow --bin 0.2` (t_s; run end)"])
+    lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
     summary = {}
     for key in sorted(gs):
         T, period = key
@@ -637,10 +634,10 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S):
             c = [str(T), label, ", ".join(str(e["seed"]) for e in runs)]
             c += [cell([window_rate(e, x, y) for e in runs]) for x, y in wins]
             span_out = [window_rate(e, a, b) for e in runs]
-            c += [("**" + cell(span_out) + "**") if not one else cell(span_out), cell([window_rate(e, a, b, "inflow_g_s") for e in runs])]
-            c += [cell([mass_out_at(e, 1.0) for e in runs]) + " / " + cell([mass_out_at(e, 2.0) for e in runs])]
-            held = [next((w["held_g"] for w in e["windows"] if abs(w["to_s"] - b) <= EDGE_TOL_S), None) for e in runs]
-            c += [cell(held)]
+            c += [cell(span_out) if one else "**" + cell(span_out) + "**", cell([window_rate(e, a, b, "inflow_g_s") for e in runs])]
+            if with_mass_out:
+                c += [cell([mass_out_at(e, 1.0) for e in runs]) + " / " + cell([mass_out_at(e, 2.0) for e in runs])]
+            c += [cell([next((w["held_g"] for w in e["windows"] if abs(w["to_s"] - b) <= EDGE_TOL_S), None) for e in runs])]
             mf = [steady_rate(e) for e in runs]
             if one:
                 ts = mf[0]["t_steady_s"]
@@ -652,13 +649,37 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S):
             lines.append("| " + " | ".join(c) + " |")
             if label == "**E/1e3**" or label.startswith("quick"):
                 summary.setdefault(T, {})["stiff" if label == "**E/1e3**" else "quick"] = mean_sd(span_out)
-    lines += [""]
+    return lines, summary
+
+
+def _against_quick_lines(summary, span):
+    out = []
     for T, s in sorted(summary.items()):
-        if "stiff" in s and "quick" in s and s["stiff"] and s["quick"]:
+        if s.get("stiff") and s.get("quick"):
             c, se = ratio_change(s["stiff"], s["quick"])
             z = difference_in_se(s["stiff"], s["quick"])
-            lines.append(f"- {T} C, out {a:g}-{b:g} s: E/1e3 against quick {c:+.1f}% (SE {se:.1f} points"
-                         + (f"; the difference is {z:+.1f} standard errors" if z is not None else "") + ").")
+            out.append(f"- {T} C, out {span[0]:g}-{span[1]:g} s: E/1e3 against quick {c:+.1f}% (SE {se:.1f} points"
+                       + (f"; the difference is {z:+.1f} standard errors" if z is not None else "") + ").")
+    return out
+
+
+def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIFF_LATE_SPAN_S):
+    """The block of the report comparing the E/1e3 strip from t = 0 (check_stiff_<T>C, records in
+    STIFF) with the quick strip's seeds (quick_<T>C at the same insertion period, records in QUICK),
+    per temperature: each E/1e3 seed's full-width outflow per 0.5 s window and over SPAN (s), the
+    inflow over SPAN, the mass out at 1 and 2 s, the mass held at SPAN's end and `mass-flow --bin 0.2`;
+    mean +- sample sd per form; then the E/1e3 - quick difference in standard errors and each form's
+    change from 23 C. LATE (records of E/1e3 runs continued past SPAN, in their own directories) adds
+    a table over LATE_SPAN against the quick seeds that reach it.
+    Runs are grouped by temperature (the case name's _<T>C) and insertion period."""
+    gs, gq = _stiff_groups(stiff, "check_stiff"), _stiff_groups(quick, "quick")
+    a, b = span
+    lines = [STIFF_TITLE + f" (the Chapter 3 strip ten times stiffer, dt 5e-7 s, against the quick strip's E/1e4; "
+             "every run from the empty plane; full width, g/s; `scripts/long_run_table.py` records "
+             "docs/report/incline_stiff.json and incline_long_<T>C_history_fix.json; mean +- sample sd over the seeds; "
+             "`scripts/update_stiff_section.py`, docs/cases/incline_hightemp.md \"Session 39\" and \"Session 40\"):", ""]
+    table, summary = _stiff_table(gs, gq, [x for x in STIFF_WINDOW_EDGES if x <= b + 1e-9], span, True)
+    lines += table + [""] + _against_quick_lines(summary, span)
     if 23 in summary:
         for T, s in sorted(summary.items()):
             if T == 23:
@@ -668,4 +689,13 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S):
                     c, se = ratio_change(s[form], summary[23][form])
                     lines.append(f"- {T} C against 23 C, out {a:g}-{b:g} s, {name}: {c:+.1f}% (SE {se:.1f} points; "
                                  f"{s[form][2]} and {summary[23][form][2]} seeds).")
+    if late:
+        la, lb = late_span
+        gl = _stiff_groups(late, "check_stiff")
+        gq_late = {k: [e for e in v if e["t_end_s"] >= lb - EDGE_TOL_S] for k, v in gq.items()}
+        edges = [round(la + 0.5 * i, 6) for i in range(int(round((lb - la) / 0.5)) + 1)]
+        table, late_summary = _stiff_table(gl, {k: v for k, v in gq_late.items() if v}, edges, late_span, False)
+        lines += ["", f"Past {b:g} s: E/1e3 runs continued from their {b:g} s checkpoints to {lb:g} s "
+                  "(docs/report/incline_stiff_late.json), against the quick seeds that reach it:", ""]
+        lines += table + [""] + _against_quick_lines(late_summary, late_span)
     return lines + [""]

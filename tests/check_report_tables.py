@@ -512,6 +512,30 @@ check("stiff_check_lines: per seed and mean rows, the quick seeds of the same pe
       and f"- 23 C, out 2.5-3.5 s: E/1e3 against quick {100 * (12.5 / 13.5 - 1):+.1f}% (SE {100 * 12.5 / 13.5 * math.sqrt(0.5 / 2 / 12.5 ** 2 + 0.5 / 2 / 13.5 ** 2):.1f} points; the difference is {z23:+.1f} standard errors)." in sl
       and f"- 800 C against 23 C, out 2.5-3.5 s, E/1e3: {100 * (6.5 / 12.5 - 1):+.1f}% (SE {100 * 6.5 / 12.5 * math.sqrt(0.5 / 2 / 6.5 ** 2 + 0.5 / 2 / 12.5 ** 2):.1f} points; 2 and 2 seeds)." in sl)
 
+late_recs = {"/r/stiff_800C_P0.0415_5s": srec("incline_hightemp_check_stiff_800C", 1, [0, 1, 2, 3, 4, 6.0, 6.0, 4.0, 5.0, 6.0], t_end=5.0),
+             "/r/stiff_800C_P0.0415_s2_5s": srec("incline_hightemp_check_stiff_800C", 2, [0, 1, 2, 3, 4, 7.0, 7.0, 5.0, 6.0, 7.0], t_end=5.0)}
+quick_late = dict(quick_recs, **{
+    "/q/800C_P0.0415": srec("incline_hightemp_quick_800C", 1, [0, 1, 2, 3, 4, 5.0, 5.0, 5.0, 5.0, 6.0], t_end=5.0),
+    "/q/800C_P0.0415_s2": srec("incline_hightemp_quick_800C", 2, [0, 1, 2, 3, 4, 6.0, 6.0, 4.0, 5.0, 6.0], t_end=5.0),
+    "/q/800C_P0.0415_s3": srec("incline_hightemp_quick_800C", 3, [0, 1, 2, 3, 4, 9.0, 9.0], t_end=3.5)})
+sll = rs.stiff_check_lines(stiff_recs, quick_late, late=late_recs, late_span=(3.5, 5.0))
+i_late = next(i for i, l in enumerate(sll) if l.startswith("Past 3.5 s: E/1e3 runs continued from their 3.5 s checkpoints to 5 s"))
+lrow = lambda label: next((l for l in sll[i_late:] if l.startswith(f"| 800 | {label} |")), None)
+# late span: E/1e3 seeds 5.0 and 6.0 g/s (sd sqrt(0.5)); quick seeds 1-2 (16/3 and 5) g/s, seed 3 ends at 3.5 s
+q_late = [16.0 / 3, 5.0]
+q_sd = math.sqrt(sum((x - sum(q_late) / 2) ** 2 for x in q_late))
+c_late = 100 * (5.5 / (sum(q_late) / 2) - 1)
+se_late = 100 * 5.5 / (sum(q_late) / 2) * math.sqrt(0.5 / 2 / 5.5 ** 2 + q_sd ** 2 / 2 / (sum(q_late) / 2) ** 2)
+z_late = (5.5 - sum(q_late) / 2) / math.sqrt(0.5 / 2 + q_sd ** 2 / 2)
+check("stiff_check_lines, late table: windows past 3.5 s, the quick seeds that reach its end only, no 23 C rows",
+      lrow("E/1e3 seed 2").split(" | ")[3:7] == ["5.00", "6.00", "7.00", "6.00"]
+      and lrow("**E/1e3**").split(" | ")[6] == "**5.50 +- 0.71**"
+      and lrow("quick (E/1e4)").split(" | ")[2] == "1, 2"
+      and lrow("quick (E/1e4)").split(" | ")[6] == f"**{sum(q_late) / 2:.2f} +- {q_sd:.2f}**"
+      and not any(l.startswith("| 23 |") for l in sll[i_late:])
+      and f"- 800 C, out 3.5-5 s: E/1e3 against quick {c_late:+.1f}% (SE {se_late:.1f} points; the difference is {z_late:+.1f} standard errors)." in sll
+      and next(l for l in sll[:i_late] if l.startswith("| 800 | quick (E/1e4) |")).split(" | ")[2] == "1, 2, 3")
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
