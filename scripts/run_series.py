@@ -648,18 +648,22 @@ def _stiff_table(gs, gq, edges, span, with_mass_out):
                       f"{len(mf)} steady; {'/'.join(f'{x:.1f}' for x in ends)} s)"]
             lines.append("| " + " | ".join(c) + " |")
             if label == "**E/1e3**" or label.startswith("quick"):
-                summary.setdefault(T, {})["stiff" if label == "**E/1e3**" else "quick"] = mean_sd(span_out)
+                form = "stiff" if label == "**E/1e3**" else "quick"
+                summary.setdefault(T, {})[form] = mean_sd(span_out)
+                summary[T][form + "_in"] = mean_sd([window_rate(e, a, b, "inflow_g_s") for e in runs])
     return lines, summary
 
 
 def _against_quick_lines(summary, span):
+    """E/1e3 against quick, per temperature, for the outflow and the inflow over SPAN"""
     out = []
     for T, s in sorted(summary.items()):
-        if s.get("stiff") and s.get("quick"):
-            c, se = ratio_change(s["stiff"], s["quick"])
-            z = difference_in_se(s["stiff"], s["quick"])
-            out.append(f"- {T} C, out {span[0]:g}-{span[1]:g} s: E/1e3 against quick {c:+.1f}% (SE {se:.1f} points"
-                       + (f"; the difference is {z:+.1f} standard errors" if z is not None else "") + ").")
+        for what, suffix in (("out", ""), ("in", "_in")):
+            if s.get("stiff" + suffix) and s.get("quick" + suffix):
+                c, se = ratio_change(s["stiff" + suffix], s["quick" + suffix])
+                z = difference_in_se(s["stiff" + suffix], s["quick" + suffix])
+                out.append(f"- {T} C, {what} {span[0]:g}-{span[1]:g} s: E/1e3 against quick {c:+.1f}% (SE {se:.1f} points"
+                           + (f"; the difference is {z:+.1f} standard errors" if z is not None else "") + ").")
     return out
 
 

@@ -536,6 +536,15 @@ check("stiff_check_lines, late table: windows past 3.5 s, the quick seeds that r
       and f"- 800 C, out 3.5-5 s: E/1e3 against quick {c_late:+.1f}% (SE {se_late:.1f} points; the difference is {z_late:+.1f} standard errors)." in sll
       and next(l for l in sll[:i_late] if l.startswith("| 800 | quick (E/1e4) |")).split(" | ")[2] == "1, 2, 3")
 
+sin = rs.stiff_check_lines(
+    {"/r/a": srec("incline_hightemp_check_stiff_800C", 1, [0] * 5 + [6.0, 6.0], ins=[0] * 5 + [8.0, 8.0]),
+     "/r/a_s2": srec("incline_hightemp_check_stiff_800C", 2, [0] * 5 + [7.0, 7.0], ins=[0] * 5 + [9.0, 9.0])},
+    {"/q/b": srec("incline_hightemp_quick_800C", 1, [0] * 5 + [6.0, 6.0], ins=[0] * 5 + [4.0, 4.0]),
+     "/q/b_s2": srec("incline_hightemp_quick_800C", 2, [0] * 5 + [7.0, 7.0], ins=[0] * 5 + [5.0, 5.0])})
+check("stiff_check_lines: the inflow's E/1e3 - quick line from the windows' inflow (8.5 against 4.5 g/s), the outflow's beside it",
+      f"- 800 C, in 2.5-3.5 s: E/1e3 against quick {100 * (8.5 / 4.5 - 1):+.1f}% (SE {100 * 8.5 / 4.5 * math.sqrt(0.25 / 8.5 ** 2 + 0.25 / 4.5 ** 2):.1f} points; the difference is {4.0 / math.sqrt(0.5):+.1f} standard errors)." in sin
+      and "- 800 C, out 2.5-3.5 s: E/1e3 against quick +0.0% (SE 10.9 points; the difference is +0.0 standard errors)." in sin)
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
