@@ -192,11 +192,14 @@ if inc:
     # and "Session 11"), from scripts/long_run_table.py's JSON.
     # The quick strip against E/1e3, both from the empty plane, from their records beside the
     # report (run_series.stiff_check_lines; scripts/update_stiff_section.py rewrites the same block).
-    from run_series import STIFF_RECORD, STIFF_LATE_RECORD, stiff_check_lines, quick_records, load_records
+    from run_series import (STIFF_RECORD, STIFF_LATE_RECORD, SPREAD_STIFF_RECORD, SPREAD_RECORD, stiff_check_lines,
+                            quick_records, load_records)
     if os.path.exists(os.path.join(OUT, STIFF_RECORD)) and quick_records(OUT):
-        late = os.path.join(OUT, STIFF_LATE_RECORD)
+        opt = lambda name: json.load(open(os.path.join(OUT, name))) if os.path.exists(os.path.join(OUT, name)) else None
+        spread_stiff = opt(SPREAD_STIFF_RECORD)
         lines += [""] + stiff_check_lines(json.load(open(os.path.join(OUT, STIFF_RECORD))), load_records(quick_records(OUT)),
-                                          late=json.load(open(late)) if os.path.exists(late) else None)
+                                          late=opt(STIFF_LATE_RECORD), spread_stiff=spread_stiff,
+                                          spread=opt(SPREAD_RECORD) if spread_stiff else None)
     long_json = os.path.join(OUT, "incline_long.json")
     if os.path.exists(long_json):
         lines += [""] + steady_section(json.load(open(long_json)), OUT)

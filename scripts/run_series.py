@@ -529,6 +529,8 @@ STIFF_SPAN_S = (2.5, 3.5)  # the steady window every run of the check reaches (t
 STIFF_LATE_SPAN_S = (3.5, 5.0)  # past it, where the 800 C quick seeds were taken (session 29)
 STIFF_RECORD = "incline_stiff.json"
 STIFF_LATE_RECORD = "incline_stiff_late.json"  # E/1e3 runs continued past 3.5 s, in directories of their own
+SPREAD_STIFF_RECORD = "incline_spread_stiff.json"  # check_spread at E/1e3 (run.name check_spread_stiff_<T>C)
+SPREAD_RECORD = "incline_spread_long.json"  # check_spread at E/1e4 (sessions 23-25)
 
 
 def quick_records(report_dir):
@@ -601,7 +603,7 @@ def _stiff_groups(records, kind):
     _KIND_ and ends with _<T>C"""
     g = {}
     for k, e in records.items():
-        if f"_{kind}_" not in e["case"]:
+        if not re.search(rf"_{re.escape(kind)}_\d+C$", e["case"]):  # check_spread must not take check_spread_stiff
             continue
         T = case_temperature_C(e["case"])
         if T is not None:
@@ -609,7 +611,7 @@ def _stiff_groups(records, kind):
     return {key: sorted(v, key=lambda e: e["seed"]) for key, v in g.items()}
 
 
-def _stiff_table(gs, gq, edges, span, with_mass_out):
+def _stiff_table(gs, gq, edges, span, with_mass_out, names=("E/1e3", "quick (E/1e4)")):
     """The rows of one E/1e3-against-quick table (see stiff_check_lines) over the 0.5 s windows
     between EDGES and the span SPAN; returns (lines, {T: {"stiff"/"quick": [mean, sd, n]}}) of the
     outflow over SPAN."""
@@ -625,9 +627,9 @@ def _stiff_table(gs, gq, edges, span, with_mass_out):
     for key in sorted(gs):
         T, period = key
         quick_runs = next((v for k, v in gq.items() if k[0] == T and same_period(k[1], period)), [])
-        rows = [(f"E/1e3 seed {e['seed']}", [e]) for e in gs[key]] + [("**E/1e3**", gs[key])]
+        rows = [(f"{names[0]} seed {e['seed']}", [e]) for e in gs[key]] + [(f"**{names[0]}**", gs[key])]
         if quick_runs:
-            rows.append(("quick (E/1e4)", quick_runs))
+            rows.append((names[1], quick_runs))
         for label, runs in rows:
             one = len(runs) == 1
             cell = (lambda vals: f2(vals[0])) if one else (lambda vals: ms(mean_sd(vals)))
@@ -647,34 +649,35 @@ def _stiff_table(gs, gq, edges, span, with_mass_out):
                 c += [ms(mean_sd([m["mass_flow_g_per_s"] for m in mf])) + f" ({sum(m['t_steady_s'] is not None for m in mf)} of "
                       f"{len(mf)} steady; {'/'.join(f'{x:.1f}' for x in ends)} s)"]
             lines.append("| " + " | ".join(c) + " |")
-            if label == "**E/1e3**" or label.startswith("quick"):
-                form = "stiff" if label == "**E/1e3**" else "quick"
+            if label in (f"**{names[0]}**", names[1]):
+                form = "stiff" if label == f"**{names[0]}**" else "quick"
                 summary.setdefault(T, {})[form] = mean_sd(span_out)
                 summary[T][form + "_in"] = mean_sd([window_rate(e, a, b, "inflow_g_s") for e in runs])
     return lines, summary
 
 
-def _against_quick_lines(summary, span):
-    """E/1e3 against quick, per temperature, for the outflow and the inflow over SPAN"""
+def _against_quick_lines(summary, span, names=("E/1e3", "quick")):
+    """E/1e3 against quick (NAMES), per temperature, for the outflow and the inflow over SPAN"""
     out = []
     for T, s in sorted(summary.items()):
         for what, suffix in (("out", ""), ("in", "_in")):
             if s.get("stiff" + suffix) and s.get("quick" + suffix):
                 c, se = ratio_change(s["stiff" + suffix], s["quick" + suffix])
                 z = difference_in_se(s["stiff" + suffix], s["quick" + suffix])
-                out.append(f"- {T} C, {what} {span[0]:g}-{span[1]:g} s: E/1e3 against quick {c:+.1f}% (SE {se:.1f} points"
+                out.append(f"- {T} C, {what} {span[0]:g}-{span[1]:g} s: {names[0]} against {names[1]} {c:+.1f}% (SE {se:.1f} points"
                            + (f"; the difference is {z:+.1f} standard errors" if z is not None else "") + ").")
     return out
 
 
-def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIFF_LATE_SPAN_S):
+def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIFF_LATE_SPAN_S, spread_stiff=None, spread=None):
     """The block of the report comparing the E/1e3 strip from t = 0 (check_stiff_<T>C, records in
     STIFF) with the quick strip's seeds (quick_<T>C at the same insertion period, records in QUICK),
     per temperature: each E/1e3 seed's full-width outflow per 0.5 s window and over SPAN (s), the
     inflow over SPAN, the mass out at 1 and 2 s, the mass held at SPAN's end and `mass-flow --bin 0.2`;
     mean +- sample sd per form; then the E/1e3 - quick difference in standard errors and each form's
     change from 23 C. LATE (records of E/1e3 runs continued past SPAN, in their own directories) adds
-    a table over LATE_SPAN against the quick seeds that reach it.
+    a table over LATE_SPAN against the quick seeds that reach it. SPREAD_STIFF (check_spread at E/1e3,
+    case names check_spread_stiff_<T>C) adds a table over SPAN against check_spread's E/1e4 runs in SPREAD.
     Runs are grouped by temperature (the case name's _<T>C) and insertion period."""
     gs, gq = _stiff_groups(stiff, "check_stiff"), _stiff_groups(quick, "quick")
     a, b = span
@@ -702,4 +705,13 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
         lines += ["", f"Past {b:g} s: E/1e3 runs continued from their {b:g} s checkpoints to {lb:g} s "
                   "(docs/report/incline_stiff_late.json), against the quick seeds that reach it:", ""]
         lines += table + [""] + _against_quick_lines(late_summary, late_span)
+    if spread_stiff:
+        gss = _stiff_groups(spread_stiff, "check_spread_stiff")
+        gsq = _stiff_groups(spread or {}, "check_spread")
+        table, sp_summary = _stiff_table(gss, gsq, [x for x in STIFF_WINDOW_EDGES if x <= b + 1e-9], span, True,
+                                         ("check_spread E/1e3", "check_spread E/1e4"))
+        lines += ["", "With room to spread (`check_spread_<T>C.toml` at E/1e3, dt 5e-7 s, outlet removal within 300 steps, "
+                  "run as `check_spread_stiff_<T>C` (docs/report/incline_spread_stiff.json), against check_spread at E/1e4 "
+                  "(docs/report/incline_spread_long.json):", ""]
+        lines += table + [""] + _against_quick_lines(sp_summary, span, ("check_spread E/1e3", "check_spread E/1e4"))
     return lines + [""]

@@ -545,6 +545,19 @@ check("stiff_check_lines: the inflow's E/1e3 - quick line from the windows' infl
       f"- 800 C, in 2.5-3.5 s: E/1e3 against quick {100 * (8.5 / 4.5 - 1):+.1f}% (SE {100 * 8.5 / 4.5 * math.sqrt(0.25 / 8.5 ** 2 + 0.25 / 4.5 ** 2):.1f} points; the difference is {4.0 / math.sqrt(0.5):+.1f} standard errors)." in sin
       and "- 800 C, out 2.5-3.5 s: E/1e3 against quick +0.0% (SE 10.9 points; the difference is +0.0 standard errors)." in sin)
 
+sps = rs.stiff_check_lines(stiff_recs, quick_recs,
+    spread_stiff={"/s/a": srec("incline_hightemp_check_spread_stiff_800C", 1, [0] * 5 + [9.0, 9.0])},
+    spread={"/s/b": srec("incline_hightemp_check_spread_800C", 1, [0] * 5 + [8.0, 8.0]),
+            "/s/b_s2": srec("incline_hightemp_check_spread_800C", 2, [0] * 5 + [7.0, 7.0]),
+            "/s/c": srec("incline_hightemp_check_spread_stiff_800C", 2, [0] * 5 + [99.0, 99.0])})
+i_sp = next(i for i, l in enumerate(sps) if l.startswith("With room to spread"))
+check("stiff_check_lines, check_spread table: E/1e3 against E/1e4 check_spread; a check_spread_stiff run is not an E/1e4 one",
+      next(l for l in sps[i_sp:] if l.startswith("| 800 | check_spread E/1e4 |")).split(" | ")[2] == "1, 2"
+      and next(l for l in sps[i_sp:] if l.startswith("| 800 | check_spread E/1e4 |")).split(" | ")[9] == "**7.50 +- 0.71**"
+      and any(l.startswith("| 800 | check_spread E/1e3 seed 1 | 1 |") for l in sps[i_sp:])
+      and "- 800 C, out 2.5-3.5 s: check_spread E/1e3 against check_spread E/1e4 +20.0% (SE 8.0 points)." in sps
+      and not any("check_spread" in l for l in sl))
+
 if failures:
     print(f"{len(failures)} check(s) failed")
     sys.exit(1)
