@@ -599,8 +599,8 @@ def difference_in_se(a, b):
 
 
 def _stiff_groups(records, kind):
-    """{(T in C, insertion period in s): [records sorted by seed]} of the records whose case name holds
-    _KIND_ and ends with _<T>C"""
+    """{(T in C, insertion period in s): [records sorted by seed]} of the records whose case name ends
+    with _KIND_<T>C"""
     g = {}
     for k, e in records.items():
         if not re.search(rf"_{re.escape(kind)}_\d+C$", e["case"]):  # check_spread must not take check_spread_stiff
@@ -627,9 +627,13 @@ def _stiff_table(gs, gq, edges, span, with_mass_out, names=("E/1e3", "quick (E/1
     for key in sorted(gs):
         T, period = key
         quick_runs = next((v for k, v in gq.items() if k[0] == T and same_period(k[1], period)), [])
-        rows = [(f"{names[0]} seed {e['seed']}", [e]) for e in gs[key]] + [(f"**{names[0]}**", gs[key])]
+        rows = [(f"{names[0]} seed {e['seed']}", [e]) for e in gs[key]] + ([(f"**{names[0]}**", gs[key])] if len(gs[key]) > 1 else [])
         if quick_runs:
             rows.append((names[1], quick_runs))
+        for form, runs in (("stiff", gs[key]), ("quick", quick_runs)):
+            if runs:
+                summary.setdefault(T, {})[form] = mean_sd([window_rate(e, a, b) for e in runs])
+                summary[T][form + "_in"] = mean_sd([window_rate(e, a, b, "inflow_g_s") for e in runs])
         for label, runs in rows:
             one = len(runs) == 1
             cell = (lambda vals: f2(vals[0])) if one else (lambda vals: ms(mean_sd(vals)))
@@ -649,10 +653,6 @@ def _stiff_table(gs, gq, edges, span, with_mass_out, names=("E/1e3", "quick (E/1
                 c += [ms(mean_sd([m["mass_flow_g_per_s"] for m in mf])) + f" ({sum(m['t_steady_s'] is not None for m in mf)} of "
                       f"{len(mf)} steady; {'/'.join(f'{x:.1f}' for x in ends)} s)"]
             lines.append("| " + " | ".join(c) + " |")
-            if label in (f"**{names[0]}**", names[1]):
-                form = "stiff" if label == f"**{names[0]}**" else "quick"
-                summary.setdefault(T, {})[form] = mean_sd(span_out)
-                summary[T][form + "_in"] = mean_sd([window_rate(e, a, b, "inflow_g_s") for e in runs])
     return lines, summary
 
 
@@ -710,8 +710,10 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
         gsq = _stiff_groups(spread or {}, "check_spread")
         table, sp_summary = _stiff_table(gss, gsq, [x for x in STIFF_WINDOW_EDGES if x <= b + 1e-9], span, True,
                                          ("check_spread E/1e3", "check_spread E/1e4"))
+        revs = lambda groups: ", ".join(sorted({str(e.get("git_revision")) for k, v in groups.items()
+                                                 if any(k[0] == g[0] for g in gss) for e in v}))
         lines += ["", "With room to spread (`check_spread_<T>C.toml` at E/1e3, dt 5e-7 s, outlet removal within 300 steps, "
-                  "run as `check_spread_stiff_<T>C` (docs/report/incline_spread_stiff.json), against check_spread at E/1e4 "
-                  "(docs/report/incline_spread_long.json):", ""]
+                  f"run as `check_spread_stiff_<T>C` (docs/report/incline_spread_stiff.json; binary {revs(gss)}), against "
+                  f"check_spread at E/1e4 (docs/report/incline_spread_long.json; binaries {revs(gsq)}):", ""]
         lines += table + [""] + _against_quick_lines(sp_summary, span, ("check_spread E/1e3", "check_spread E/1e4"))
     return lines + [""]

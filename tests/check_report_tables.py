@@ -551,10 +551,11 @@ sps = rs.stiff_check_lines(stiff_recs, quick_recs,
             "/s/b_s2": srec("incline_hightemp_check_spread_800C", 2, [0] * 5 + [7.0, 7.0]),
             "/s/c": srec("incline_hightemp_check_spread_stiff_800C", 2, [0] * 5 + [99.0, 99.0])})
 i_sp = next(i for i, l in enumerate(sps) if l.startswith("With room to spread"))
-check("stiff_check_lines, check_spread table: E/1e3 against E/1e4 check_spread; a check_spread_stiff run is not an E/1e4 one",
+check("stiff_check_lines, check_spread table: E/1e3 against E/1e4 check_spread; a check_spread_stiff run is not an E/1e4 one; one seed, no mean row",
       next(l for l in sps[i_sp:] if l.startswith("| 800 | check_spread E/1e4 |")).split(" | ")[2] == "1, 2"
       and next(l for l in sps[i_sp:] if l.startswith("| 800 | check_spread E/1e4 |")).split(" | ")[9] == "**7.50 +- 0.71**"
       and any(l.startswith("| 800 | check_spread E/1e3 seed 1 | 1 |") for l in sps[i_sp:])
+      and not any(l.startswith("| 800 | **check_spread E/1e3** |") for l in sps[i_sp:])  # no mean row for one seed
       and "- 800 C, out 2.5-3.5 s: check_spread E/1e3 against check_spread E/1e4 +20.0% (SE 8.0 points)." in sps
       and not any("check_spread" in l for l in sl))
 
