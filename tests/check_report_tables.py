@@ -556,7 +556,7 @@ check("stiff_check_lines, check_spread table: E/1e3 against E/1e4 check_spread; 
       and next(l for l in sps[i_sp:] if l.startswith("| 800 | check_spread E/1e4 |")).split(" | ")[9] == "**7.50 +- 0.71**"
       and any(l.startswith("| 800 | check_spread E/1e3 seed 1 | 1 |") for l in sps[i_sp:])
       and not any(l.startswith("| 800 | **check_spread E/1e3** |") for l in sps[i_sp:])  # no mean row for one seed
-      and "- 800 C, out 2.5-3.5 s: check_spread E/1e3 against check_spread E/1e4 +20.0% (SE 8.0 points)." in sps
+      and "- 800 C, out 2.5-3.5 s: check_spread E/1e3 against check_spread E/1e4 +20.0% (SE 8.0 points; one seed of check_spread E/1e3, so the SE holds only the other side's seed spread)." in sps
       and not any("check_spread" in l for l in sl))
 
 if failures:
