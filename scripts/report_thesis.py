@@ -188,18 +188,14 @@ if inc:
                 v = mass_out_at(d, sc, times)
                 lines.append(f"| {T} | {what} | " + " | ".join("-" if x is None else f"{x:.2f}" for x in v) + " |")
                 inc[T].setdefault("checks", {})[what] = dict(dir=d, times_s=list(times), mass_out_g=v)
+    # The quick strip against E/1e3, both from the empty plane, from their records beside the
+    # report (run_series.stiff_block; scripts/update_stiff_section.py rewrites the same block).
+    from run_series import stiff_block
+    block = stiff_block(OUT)
+    if block:
+        lines += [""] + block
     # Runs taken past 2.5 s and Table 3.9's changes from them (docs/cases/incline_hightemp.md, "Session 10"
     # and "Session 11"), from scripts/long_run_table.py's JSON.
-    # The quick strip against E/1e3, both from the empty plane, from their records beside the
-    # report (run_series.stiff_check_lines; scripts/update_stiff_section.py rewrites the same block).
-    from run_series import (STIFF_RECORD, STIFF_LATE_RECORD, SPREAD_STIFF_RECORD, SPREAD_RECORD, stiff_check_lines,
-                            quick_records, load_records)
-    if os.path.exists(os.path.join(OUT, STIFF_RECORD)) and quick_records(OUT):
-        opt = lambda name: json.load(open(os.path.join(OUT, name))) if os.path.exists(os.path.join(OUT, name)) else None
-        spread_stiff = opt(SPREAD_STIFF_RECORD)
-        lines += [""] + stiff_check_lines(json.load(open(os.path.join(OUT, STIFF_RECORD))), load_records(quick_records(OUT)),
-                                          late=opt(STIFF_LATE_RECORD), spread_stiff=spread_stiff,
-                                          spread=opt(SPREAD_RECORD) if spread_stiff else None)
     long_json = os.path.join(OUT, "incline_long.json")
     if os.path.exists(long_json):
         lines += [""] + steady_section(json.load(open(long_json)), OUT)

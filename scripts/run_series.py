@@ -250,11 +250,10 @@ def steady_change_lines(long_runs, thesis_beta1, thesis_diff_pct=None, thesis_ts
         if T == 23:
             ch = "-"
         else:
-            r = ms[0] / m23[0]
-            ch = f"{100 * (r - 1):+.1f}%"
+            c, se = ratio_change(ms, m23)
+            ch = f"{c:+.1f}%"
             if ms[1] is not None and m23[1] is not None:
-                se = r * np.hypot(ms[1] / np.sqrt(ms[2]) / ms[0], m23[1] / np.sqrt(m23[2]) / m23[0])
-                ch += f" +- {100 * se:.1f}"
+                ch += f" +- {se:.1f}"
         ich = "-" if T == 23 else f"{100 * (inflow[T] / inflow[23] - 1):+.1f}%"
         th = "-" if T == 23 or T not in thesis_beta1 else f"{100 * (thesis_beta1[T] / thesis_beta1[23] - 1):+.1f}%"
         dm = mean_sd([rate(e)["inlet_outlet_diff_pct"] for _, e in runs])
@@ -409,9 +408,9 @@ def spread_lines(spread):
         change = "-"
         if T != 23 and r is not None:
             (m0, s0), n0 = r["out_span_kg_s"], r["n"]
-            change = f"{(mo / m0 - 1) * 100:+.1f}%"
+            c, se = ratio_change([mo, so, n], [m0, s0, n0])
+            change = f"{c:+.1f}%"
             if so is not None and s0 is not None:
-                se = (mo / m0) * np.sqrt((so / mo) ** 2 / n + (s0 / m0) ** 2 / n0) * 100
                 change += f" +- {se:.1f}"
         thesis = f"{(b1[T] / b1[23] - 1) * 100:+.1f}%" if T != 23 and T in b1 else "-"
         lines.append(f"| {GEOMETRY_NAMES[geo]} | {T} | {' '.join(f'{p:g}' for p in g['period_s'])} | "
@@ -518,6 +517,34 @@ def rewrite_heading_section(report, title, section, what, check=False):
     open(report, "w").write("\n".join(new) + "\n")
     return True, f"rewrote lines {a + 1}-{b} of {report}"
 
+
+def rewrite_marked_block(report, start, end, block, what, check=False, insert=False):
+    """Replaces, in the Markdown file REPORT, the lines from the one starting with START up to (not
+    including) the first line after it starting with END by the lines BLOCK. With INSERT, a report
+    without a START line gets BLOCK inserted before its one END line. With CHECK, writes nothing and
+    returns whether the file already says that. WHAT names the block in the messages. Returns (ok,
+    message); a report whose markers are missing or repeated raises SystemExit."""
+    text = open(report).read().rstrip("\n").split("\n")
+    starts = [i for i, l in enumerate(text) if l.startswith(start)]
+    if len(starts) > 1 or (not starts and not insert):
+        raise SystemExit(f"{report}: expected one line starting '{start}', found {len(starts)}")
+    if starts:
+        a = starts[0]
+        ends = [i for i in range(a, len(text)) if text[i].startswith(end)]
+        if not ends:
+            raise SystemExit(f"{report}: no line starting '{end}' after line {a + 1}")
+    else:
+        ends = [i for i, l in enumerate(text) if l.startswith(end)]
+        if len(ends) != 1:
+            raise SystemExit(f"{report}: expected one line starting '{end}', found {len(ends)}")
+        a = ends[0]
+    b = ends[0]
+    new = text[:a] + list(block) + text[b:]
+    if check:
+        same = new == text
+        return same, f"report's {what} {'matches' if same else 'differs from'} the JSON"
+    open(report, "w").write("\n".join(new) + "\n")
+    return True, f"rewrote lines {a + 1}-{b} of {report}"
 
 # The E/1e3 check from t = 0 against the quick strip (docs/cases/incline_hightemp.md, "Session 31"
 # and "Session 39"): both read from scripts/long_run_table.py's records, so the tables outlive the
@@ -719,3 +746,19 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
                   f"check_spread at E/1e4 (docs/report/incline_spread_long.json; binaries {revs(gsq)}):", ""]
         lines += table + [""] + _against_quick_lines(sp_summary, span, ("check_spread E/1e3", "check_spread E/1e4"))
     return lines + [""]
+
+
+def stiff_block(report_dir, stiff=None, quick=None, late=None, spread_stiff=None, spread=None,
+                span=STIFF_SPAN_S, late_span=STIFF_LATE_SPAN_S):
+    """stiff_check_lines from the record files (paths; each defaults to its name in REPORT_DIR, and
+    QUICK to quick_records(REPORT_DIR)); the late and check_spread tables only where their records
+    exist. [] without the E/1e3 record or a quick one. The one reader of those files for
+    scripts/update_stiff_section.py and scripts/report_thesis.py."""
+    path = lambda given, name: given or os.path.join(report_dir, name)
+    opt = lambda p: json.load(open(p)) if os.path.exists(p) else None
+    stiff_rec, quick = opt(path(stiff, STIFF_RECORD)), quick or quick_records(report_dir)
+    if stiff_rec is None or not quick:
+        return []
+    spread_stiff_rec = opt(path(spread_stiff, SPREAD_STIFF_RECORD))
+    return stiff_check_lines(stiff_rec, load_records(quick), span, opt(path(late, STIFF_LATE_RECORD)), late_span,
+                             spread_stiff_rec, opt(path(spread, SPREAD_RECORD)) if spread_stiff_rec else None)

@@ -10,7 +10,7 @@ Usage: scripts/update_steady_section.py [--json docs/report/incline_long.json] [
 """
 import argparse, json, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_series import steady_section  # noqa: E402
+from run_series import rewrite_marked_block, steady_section  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ap = argparse.ArgumentParser()
@@ -20,18 +20,7 @@ ap.add_argument("--check", action="store_true")
 args = ap.parse_args()
 
 START, END = "**Runs taken past 2.5 s**", "![Figure 3.7 form"
-text = open(args.report).read().split("\n")
-starts = [i for i, l in enumerate(text) if l.startswith(START)]
-if len(starts) != 1:
-    sys.exit(f"update_steady_section.py: {args.report}: expected one line starting '{START}', found {len(starts)}")
-a = starts[0]
-ends = [i for i in range(a, len(text)) if text[i].startswith(END)]
-if not ends:
-    sys.exit(f"update_steady_section.py: {args.report}: no line starting '{END}' after line {a + 1}")
-new = text[:a] + steady_section(json.load(open(args.json)), os.path.dirname(os.path.abspath(args.report))) + [""] + text[ends[0]:]
-if args.check:
-    same = new == text
-    print("report's steady section matches the JSON" if same else "report's steady section differs from the JSON")
-    sys.exit(0 if same else 1)
-open(args.report, "w").write("\n".join(new))
-print(f"rewrote lines {a + 1}-{ends[0]} of {args.report}")
+section = steady_section(json.load(open(args.json)), os.path.dirname(os.path.abspath(args.report))) + [""]
+ok, msg = rewrite_marked_block(args.report, START, END, section, "steady section", args.check)
+print(msg)
+sys.exit(0 if ok else 1)

@@ -4,7 +4,7 @@ numbers are worked out by hand here, so a wrong mean, spread, seed or error prop
 
 Usage: check_report_tables.py SCRIPTS_DIR
 """
-import json, math, sys
+import json, math, os, sys, tempfile
 
 sys.path.insert(0, sys.argv[1])
 import run_series as rs  # noqa: E402
@@ -558,6 +558,27 @@ check("stiff_check_lines, check_spread table: E/1e3 against E/1e4 check_spread; 
       and not any(l.startswith("| 800 | **check_spread E/1e3** |") for l in sps[i_sp:])  # no mean row for one seed
       and "- 800 C, out 2.5-3.5 s: check_spread E/1e3 against check_spread E/1e4 +20.0% (SE 8.0 points; one seed of check_spread E/1e3, so the SE holds only the other side's seed spread)." in sps
       and not any("check_spread" in l for l in sl))
+
+with tempfile.TemporaryDirectory() as tmp:
+    rpt = os.path.join(tmp, "r.md")
+    open(rpt, "w").write("a\n**T** old\nold 2\n**E** end\nz\n")
+    same_before = rs.rewrite_marked_block(rpt, "**T**", "**E**", ["**T** old", "old 2"], "block", check=True)[0]
+    differs = not rs.rewrite_marked_block(rpt, "**T**", "**E**", ["**T** new"], "block", check=True)[0]
+    rs.rewrite_marked_block(rpt, "**T**", "**E**", ["**T** new", ""], "block")
+    replaced = open(rpt).read() == "a\n**T** new\n\n**E** end\nz\n"
+    open(rpt, "w").write("a\n**E** end\n")
+    rs.rewrite_marked_block(rpt, "**T**", "**E**", ["**T** ins"], "block", insert=True)
+    inserted = open(rpt).read() == "a\n**T** ins\n**E** end\n"
+    def refused(text, **kw):
+        open(rpt, "w").write(text)
+        try:
+            rs.rewrite_marked_block(rpt, "**T**", "**E**", ["x"], "block", **kw)
+        except SystemExit:
+            return True
+        return False
+    check("rewrite_marked_block: check mode, replacement up to the end marker, insertion before it; missing or repeated markers refused",
+          same_before and differs and replaced and inserted and refused("a\n**E**\n") and refused("**T**\n**T**\n**E**\n", insert=True)
+          and refused("**T**\nz\n") and refused("a\n**E**\n**E**\n", insert=True))
 
 if failures:
     print(f"{len(failures)} check(s) failed")
