@@ -698,6 +698,23 @@ def _against_quick_lines(summary, span, names=("E/1e3", "quick")):
     return out
 
 
+def _against_23C_lines(summary, span, names=("E/1e3", "quick (E/1e4)")):
+    """Each form's outflow change over SPAN from 23 C to every other temperature in SUMMARY (of
+    _stiff_table), the quick form (NAMES[1]) first: Table 3.9's column; nothing without 23 C."""
+    if 23 not in summary:
+        return []
+    out = []
+    for T, s in sorted(summary.items()):
+        if T == 23:
+            continue
+        for form, name in (("quick", names[1]), ("stiff", names[0])):
+            if s.get(form) and summary[23].get(form):
+                c, se = ratio_change(s[form], summary[23][form])
+                out.append(f"- {T} C against 23 C, out {span[0]:g}-{span[1]:g} s, {name}: {c:+.1f}% (SE {se:.1f} points; "
+                           f"{s[form][2]} and {summary[23][form][2]} seeds).")
+    return out
+
+
 def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIFF_LATE_SPAN_S, spread_stiff=None, spread=None):
     """The block of the report comparing the E/1e3 strip from t = 0 (check_stiff_<T>C, records in
     STIFF) with the quick strip's seeds (quick_<T>C at the same insertion period, records in QUICK),
@@ -715,16 +732,7 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
              "docs/report/incline_stiff.json and incline_long_<T>C_history_fix.json; mean +- sample sd over the seeds; "
              "`scripts/update_stiff_section.py`, docs/cases/incline_hightemp.md \"Session 39\" and \"Session 40\"):", ""]
     table, summary = _stiff_table(gs, gq, [x for x in STIFF_WINDOW_EDGES if x <= b + 1e-9], span, True)
-    lines += table + [""] + _against_quick_lines(summary, span)
-    if 23 in summary:
-        for T, s in sorted(summary.items()):
-            if T == 23:
-                continue
-            for form, name in (("quick", "quick (E/1e4)"), ("stiff", "E/1e3")):
-                if s.get(form) and summary[23].get(form):
-                    c, se = ratio_change(s[form], summary[23][form])
-                    lines.append(f"- {T} C against 23 C, out {a:g}-{b:g} s, {name}: {c:+.1f}% (SE {se:.1f} points; "
-                                 f"{s[form][2]} and {summary[23][form][2]} seeds).")
+    lines += table + [""] + _against_quick_lines(summary, span) + _against_23C_lines(summary, span)
     if late:
         la, lb = late_span
         gl = _stiff_groups(late, "check_stiff")
@@ -744,7 +752,8 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
         lines += ["", "With room to spread (`check_spread_<T>C.toml` at E/1e3, dt 5e-7 s, outlet removal within 300 steps, "
                   f"run as `check_spread_stiff_<T>C` (docs/report/incline_spread_stiff.json; binary {revs(gss)}), against "
                   f"check_spread at E/1e4 (docs/report/incline_spread_long.json; binaries {revs(gsq)}):", ""]
-        lines += table + [""] + _against_quick_lines(sp_summary, span, ("check_spread E/1e3", "check_spread E/1e4"))
+        sp_names = ("check_spread E/1e3", "check_spread E/1e4")
+        lines += table + [""] + _against_quick_lines(sp_summary, span, sp_names) + _against_23C_lines(sp_summary, span, sp_names)
     return lines + [""]
 
 

@@ -559,6 +559,25 @@ check("stiff_check_lines, check_spread table: E/1e3 against E/1e4 check_spread; 
       and "- 800 C, out 2.5-3.5 s: check_spread E/1e3 against check_spread E/1e4 +20.0% (SE 8.0 points; one seed of check_spread E/1e3, so the SE holds only the other side's seed spread)." in sps
       and not any("check_spread" in l for l in sl))
 
+sp23 = rs.stiff_check_lines(stiff_recs, quick_recs,
+    spread_stiff={"/s/a": srec("incline_hightemp_check_spread_stiff_800C", 1, [0] * 5 + [9.0, 9.0]),
+                  "/s/a_s2": srec("incline_hightemp_check_spread_stiff_800C", 2, [0] * 5 + [8.0, 8.0]),
+                  "/s/d": srec("incline_hightemp_check_spread_stiff_23C", 1, [0] * 5 + [12.0, 12.0])},
+    spread={"/s/b": srec("incline_hightemp_check_spread_800C", 1, [0] * 5 + [8.0, 8.0]),
+            "/s/b_s2": srec("incline_hightemp_check_spread_800C", 2, [0] * 5 + [7.0, 7.0]),
+            "/s/e": srec("incline_hightemp_check_spread_23C", 1, [0] * 5 + [12.0, 12.0]),
+            "/s/e_s2": srec("incline_hightemp_check_spread_23C", 2, [0] * 5 + [13.0, 13.0])})
+i_sp23 = next(i for i, l in enumerate(sp23) if l.startswith("With room to spread"))
+# E/1e4: 7.5 +- sqrt(0.5) (2) against 12.5 +- sqrt(0.5) (2); E/1e3: 8.5 +- sqrt(0.5) (2) against 12 (1 seed, no spread)
+se_q = 100 * 7.5 / 12.5 * math.sqrt(0.5 / 2 / 7.5 ** 2 + 0.5 / 2 / 12.5 ** 2)
+se_s = 100 * 8.5 / 12.0 * math.sqrt(0.5 / 2 / 8.5 ** 2)
+check("stiff_check_lines, check_spread table: each form's 800 C change from 23 C, E/1e4 first; the E/1e3 strip's own lines untouched",
+      sp23[i_sp23:].count(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e4: {100 * (7.5 / 12.5 - 1):+.1f}% (SE {se_q:.1f} points; 2 and 2 seeds).") == 1
+      and sp23[i_sp23:].index(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e3: {100 * (8.5 / 12.0 - 1):+.1f}% (SE {se_s:.1f} points; 2 and 1 seeds).")
+      > sp23[i_sp23:].index(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e4: {100 * (7.5 / 12.5 - 1):+.1f}% (SE {se_q:.1f} points; 2 and 2 seeds).")
+      and [l for l in sp23[:i_sp23] if "against 23 C" in l] == [l for l in sl if "against 23 C" in l]
+      and not any("against 23 C" in l for l in sps[i_sp:]))  # no 23 C check_spread_stiff run, no line
+
 with tempfile.TemporaryDirectory() as tmp:
     rpt = os.path.join(tmp, "r.md")
     open(rpt, "w").write("a\n**T** old\nold 2\n**E** end\nz\n")
