@@ -17,6 +17,10 @@ usage: check_cases.py GRANSOL CASES_DIR WORK_DIR
    a fixed particle-number rate: mass_rate_kg_s / m_p is the same for every size in a set, and it
    is the control's half feed (0.60 kg/s over 80 mm, scaled to the strip) at 500 um.
 
+4. The full Table 2.3 cases' particles_estimate (what `gransol info` costs them by) is the mass
+   balance mdot x RESIDENCE_S / m_p, and RESIDENCE_S is the integral of dx / V over the 410 mm plane
+   recomputed from the record it cites (docs/report/sensitivity_check_L320.json).
+
 Prints "all case checks passed" at the end; any failure is listed and the exit status is 1.
 """
 import filecmp
@@ -68,6 +72,35 @@ def number_rate_failures(sens_dir):
     return out
 
 
+def full_estimate_failures(sens_dir, record):
+    """Check 4: RESIDENCE_S against the 310 mm plane's record, each full case's count against the
+    mass balance of its own feed, density and diameter."""
+    import json
+    import tomllib
+    out = []
+    rec = json.load(open(record))
+    e, V = rec["edges_m"], rec["V_control_m_s"]
+    tau = sum((b - a) / v for a, b, v in zip(e[:-1], e[1:], V)) + (0.410 - e[-1]) / V[-1]
+    src = open(os.path.join(sens_dir, "make_cases.py")).read()
+    given = float(re.search(r"^RESIDENCE_S = ([0-9.]+)", src, re.M).group(1))
+    if abs(given - tau) > 5e-5:
+        out.append(f"make_cases.py RESIDENCE_S = {given} s, but {record} gives {tau:.5f} s")
+    fulls = sorted(f for f in os.listdir(sens_dir) if f.startswith("full_") and f.endswith(".toml"))
+    if len(fulls) != 11:
+        out.append(f"{len(fulls)} full Table 2.3 cases, not 11")
+    for f in fulls:
+        with open(os.path.join(sens_dir, f), "rb") as fh:
+            c = tomllib.load(fh)
+        ins = c["insert"][0]
+        rho = c["materials"]["define"]["sens_particle"]["density_kg_m3"]
+        width = c["domain"]["hi_m"][1] - c["domain"]["lo_m"][1]
+        n = 1.20 * width / 0.080 * tau / (rho * math.pi / 6.0 * ins["diameter_m"] ** 3)
+        got = c["run"].get("particles_estimate")
+        if got is None or abs(got / n - 1) > 1e-3:
+            out.append(f"{f}: particles_estimate {got}, the mass balance gives {n:.0f}")
+    return out
+
+
 def main():
     gransol, cases_dir, work = sys.argv[1:4]
     failures = []
@@ -110,6 +143,8 @@ def main():
         print(f"{study}/make_cases.py: {len(after)} files written, {len(differ)} differ")
 
     failures += number_rate_failures(os.path.join(cases_dir, "sensitivity"))
+    failures += full_estimate_failures(os.path.join(cases_dir, "sensitivity"),
+                                       os.path.join(cases_dir, "..", "docs", "report", "sensitivity_check_L320.json"))
 
     for f in failures:
         print("FAIL:", f)

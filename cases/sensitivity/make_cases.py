@@ -26,12 +26,23 @@ rate from a box 22-30 mm above the plane whose particles fall onto it at 1 m/s (
 no speed along the slope, run for 0.32 s since that flow starts from rest (docs/cases/sensitivity.md
 "Session 34").
 """
+import math
 import os
 HERE = os.path.dirname(os.path.abspath(__file__))
 CONTROL = dict(E=90e9, nu=0.15, mu_s=0.6, e=0.45, d=500e-6)
 VARIANTS = [("control", {})] + [
     (f"{k}_{tag}", {k: CONTROL[k] * f}) for k in ("E", "nu", "mu_s", "e", "d") for tag, f in (("plus20", 1.2), ("minus20", 0.8))
 ]
+
+
+# Residence time on the full case's 410 mm plane, s: the integral of dx / V(x), V per 20 mm segment
+# over 0-300 mm from the 310 mm plane's control (session 32, seed 1, 0.30-0.45 s;
+# docs/report/sensitivity_check_L320.json), held at its last segment's 1.348 m/s beyond 300 mm (V
+# still rises there, so this time is an upper bound). A steady plane then holds
+# mdot x RESIDENCE_S of mass (mass balance: the mass per unit length is mdot / V). The quick strip
+# it comes from is E / 1000 and periodic in y; side walls 80 mm apart slow it by about 2%
+# (docs/cases/sensitivity.md "Session 33"). tests/check_cases.py recomputes it from the record.
+RESIDENCE_S = 0.3400
 
 
 def write(fid, name, over, wall_width=None, inlet="box"):
@@ -71,7 +82,15 @@ def write(fid, name, over, wall_width=None, inlet="box"):
         mass_rate *= 0.5 * (p["d"] / CONTROL["d"]) ** 3
     L = [f"# Table 2.3 sensitivity study, {what}: {name}. Written by make_cases.py.",
          "[run]", f'name = "sensitivity_{stem}"', f"duration_s = {(0.32 if inlet in ('drop', 'dropn') else 0.16) if quick else 3.0}",
-         f"dt_s = {1.25e-6 if quick else 2e-8}", "seed = 1",
+         f"dt_s = {1.25e-6 if quick else 2e-8}", "seed = 1"]
+    if not quick:
+        # For `gransol info`'s cost: the steady plane's count by mass balance; the first fill (the
+        # inlet box alone) would undercount it about 18-fold.
+        m_p = 3270.0 * math.pi / 6.0 * p["d"] ** 3
+        L += [f"particles_estimate = {mass_rate * RESIDENCE_S / m_p:.0f}",
+              f'particles_estimate_source = "mass balance: {mass_rate:g} kg/s x {RESIDENCE_S} s on the plane (the integral of dx / V '
+              f'along the 310 mm quick plane of session 32, held at its last V to 410 mm) over {m_p:.4g} kg a sphere: an upper bound"']
+    L += [
          "[output]", "timeseries_interval_s = 0.01", f"snapshot_interval_s = {0.01 if quick else 0.05}",
          "[materials]", f"E_scale = {Es}",
          "[materials.define.sens_particle]", f"E_Pa = {p['E']:.6g}", f"nu = {p['nu']:.6g}", "density_kg_m3 = 3270.0",
