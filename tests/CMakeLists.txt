@@ -135,6 +135,23 @@ add_test(NAME chapter3_spread_check_first_12ms
   COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/incline_hightemp/check_spread_800C.toml --out ${CMAKE_BINARY_DIR}/ch3_spread_first_steps
           --overwrite --quiet --set run.duration_s=0.012 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
 set_tests_properties(chapter3_spread_check_first_12ms PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 300)
+# The full cases nobody runs here (label long: ctest -L long; a few minutes each on one core): each
+# takes its first fill at real stiffness and 1000 steps without the overlap alarm, and fills to the
+# count its docs give. 1000 steps (15-20 us) show the fill and the contact set-up sound, not the
+# flow: the quick hopper's 200-step test passed while its case stopped itself at step 3,600
+# (above); the full hopper's step 3,600 is 54 us in. Session 41: 188,011 spheres (section 2.3.3:
+# 187,890) in 75 s, of which 28 s for the 1000 steps; the sensitivity study's densest fill (400 um,
+# full_d_minus20) 212,663 spheres, as `gransol info` estimates, in 77 s (29 s); both beside two other runs.
+add_test(NAME hopper_full_fill_and_first_1000_steps
+  COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/hopper/full_cdt.toml --out ${CMAKE_BINARY_DIR}/hopper_full_first_steps
+          --overwrite --set run.duration_s=1.5e-5 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
+set_tests_properties(hopper_full_fill_and_first_1000_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 900 LABELS long
+  PASS_REGULAR_EXPRESSION "for 1000 steps with 18[78][0-9][0-9][0-9] particles")
+add_test(NAME sensitivity_full_fill_and_first_1000_steps
+  COMMAND $<TARGET_FILE:gransol> run ${CMAKE_SOURCE_DIR}/cases/sensitivity/full_d_minus20.toml --out ${CMAKE_BINARY_DIR}/sensitivity_full_first_steps
+          --overwrite --set run.duration_s=2e-5 --set output.snapshot_interval_s=1.0 --set output.checkpoint_interval_s=1.0)
+set_tests_properties(sensitivity_full_fill_and_first_1000_steps PROPERTIES ENVIRONMENT "${GRANSOL_TEST_ENV}" TIMEOUT 900 LABELS long
+  PASS_REGULAR_EXPRESSION "for 1000 steps with 2126[0-9][0-9] particles")
 # The Chapter 2 hopper (cases/hopper, an assumed shape: docs/cases/hopper.md): the quick strip's
 # fill of about 47,000 Table 2.4 spheres at phi 0.5 and its first 6 ms. Until session 14 this test
 # ran 200 steps and passed while the case could not run: with the resin at E / 1e4 the hopper's
