@@ -709,9 +709,13 @@ def _against_23C_lines(summary, span, names=("E/1e3", "quick (E/1e4)")):
             continue
         for form, name in (("quick", names[1]), ("stiff", names[0])):
             if s.get(form) and summary[23].get(form):
-                c, se = ratio_change(s[form], summary[23][form])
-                out.append(f"- {T} C against 23 C, out {span[0]:g}-{span[1]:g} s, {name}: {c:+.1f}% (SE {se:.1f} points; "
-                           f"{s[form][2]} and {summary[23][form][2]} seeds).")
+                hot, cold = s[form], summary[23][form]
+                c, se = ratio_change(hot, cold)
+                spread = [t for t, v in ((T, hot), (23, cold)) if v[1] is not None]
+                err = ("one seed each, so no SE" if not spread else f"SE {se:.1f} points" +
+                       ("" if len(spread) == 2 else f", from the seed spread at {spread[0]} C alone"))
+                out.append(f"- {T} C against 23 C, out {span[0]:g}-{span[1]:g} s, {name}: {c:+.1f}% ({err}; "
+                           f"{hot[2]} and {cold[2]} seeds).")
     return out
 
 

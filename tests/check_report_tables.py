@@ -573,10 +573,13 @@ se_q = 100 * 7.5 / 12.5 * math.sqrt(0.5 / 2 / 7.5 ** 2 + 0.5 / 2 / 12.5 ** 2)
 se_s = 100 * 8.5 / 12.0 * math.sqrt(0.5 / 2 / 8.5 ** 2)
 check("stiff_check_lines, check_spread table: each form's 800 C change from 23 C, E/1e4 first; the E/1e3 strip's own lines untouched",
       sp23[i_sp23:].count(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e4: {100 * (7.5 / 12.5 - 1):+.1f}% (SE {se_q:.1f} points; 2 and 2 seeds).") == 1
-      and sp23[i_sp23:].index(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e3: {100 * (8.5 / 12.0 - 1):+.1f}% (SE {se_s:.1f} points; 2 and 1 seeds).")
+      and sp23[i_sp23:].index(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e3: {100 * (8.5 / 12.0 - 1):+.1f}% (SE {se_s:.1f} points, from the seed spread at 800 C alone; 2 and 1 seeds).")
       > sp23[i_sp23:].index(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e4: {100 * (7.5 / 12.5 - 1):+.1f}% (SE {se_q:.1f} points; 2 and 2 seeds).")
       and [l for l in sp23[:i_sp23] if "against 23 C" in l] == [l for l in sl if "against 23 C" in l]
       and not any("against 23 C" in l for l in sps[i_sp:]))  # no 23 C check_spread_stiff run, no line
+one_each = rs._against_23C_lines({23: {"stiff": [12.0, None, 1]}, 800: {"stiff": [8.0, None, 1]}}, (2.5, 3.5))
+check("_against_23C_lines: one seed on each side gives no SE, not SE 0.0",
+      one_each == ["- 800 C against 23 C, out 2.5-3.5 s, E/1e3: -33.3% (one seed each, so no SE; 1 and 1 seeds)."])
 
 with tempfile.TemporaryDirectory() as tmp:
     rpt = os.path.join(tmp, "r.md")
