@@ -38,10 +38,10 @@ VARIANTS = [("control", {})] + [
 # Residence time on the full case's 410 mm plane, s: the integral of dx / V(x), V per 20 mm segment
 # over 0-300 mm from the 310 mm plane's control (session 32, seed 1, 0.30-0.45 s;
 # docs/report/sensitivity_check_L320.json), held at its last segment's 1.348 m/s beyond 300 mm (V
-# still rises there, so this time is an upper bound). A steady plane then holds
-# mdot x RESIDENCE_S of mass (mass balance: the mass per unit length is mdot / V). The quick strip
-# it comes from is E / 1000 and periodic in y; side walls 80 mm apart slow it by about 2%
-# (docs/cases/sensitivity.md "Session 33"). tests/check_cases.py recomputes it from the record.
+# still rises there, which overstates the time). A steady plane then holds mdot x RESIDENCE_S of
+# mass (mass balance: the mass per unit length is mdot / V). The quick strip it comes from is
+# E / 1000 and periodic in y; side walls 80 mm apart slow it by about 2% (docs/cases/sensitivity.md
+# "Session 33"), which understates the time. tests/check_cases.py recomputes it from the record.
 RESIDENCE_S = 0.3400
 
 
@@ -89,7 +89,7 @@ def write(fid, name, over, wall_width=None, inlet="box"):
         m_p = 3270.0 * math.pi / 6.0 * p["d"] ** 3
         L += [f"particles_estimate = {mass_rate * RESIDENCE_S / m_p:.0f}",
               f'particles_estimate_source = "mass balance: {mass_rate:g} kg/s x {RESIDENCE_S} s on the plane (the integral of dx / V '
-              f'along the 310 mm quick plane of session 32, held at its last V to 410 mm) over {m_p:.4g} kg a sphere: an upper bound"']
+              f'along the 310 mm quick plane of session 32, held at its last V to 410 mm) over {m_p:.4g} kg a sphere"']
     L += [
          "[output]", "timeseries_interval_s = 0.01", f"snapshot_interval_s = {0.01 if quick else 0.05}",
          "[materials]", f"E_scale = {Es}",
