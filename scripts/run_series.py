@@ -692,9 +692,10 @@ def _against_quick_lines(summary, span, names=("E/1e3", "quick")):
                 c, se = ratio_change(s["stiff" + suffix], s["quick" + suffix])
                 z = difference_in_se(s["stiff" + suffix], s["quick" + suffix])
                 one = [n for n, v in zip(names, (s["stiff" + suffix], s["quick" + suffix])) if v[1] is None]
-                out.append(f"- {T} C, {what} {span[0]:g}-{span[1]:g} s: {names[0]} against {names[1]} {c:+.1f}% (SE {se:.1f} points"
-                           + (f"; the difference is {z:+.1f} standard errors" if z is not None else
-                              f"; one seed of {' and '.join(one)}, so the SE holds only the other side's seed spread") + ").")
+                err = ("one seed each, so no SE" if len(one) == 2 else f"SE {se:.1f} points"
+                       + (f"; the difference is {z:+.1f} standard errors" if z is not None else
+                          f"; one seed of {one[0]}, so the SE holds only the other side's seed spread"))
+                out.append(f"- {T} C, {what} {span[0]:g}-{span[1]:g} s: {names[0]} against {names[1]} {c:+.1f}% ({err}).")
     return out
 
 

@@ -577,6 +577,9 @@ check("stiff_check_lines, check_spread table: each form's 800 C change from 23 C
       > sp23[i_sp23:].index(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e4: {100 * (7.5 / 12.5 - 1):+.1f}% (SE {se_q:.1f} points; 2 and 2 seeds).")
       and [l for l in sp23[:i_sp23] if "against 23 C" in l] == [l for l in sl if "against 23 C" in l]
       and not any("against 23 C" in l for l in sps[i_sp:]))  # no 23 C check_spread_stiff run, no line
+check("_against_quick_lines: one seed of each form gives no SE, not SE 0.0 with 'the other side's' spread",
+      rs._against_quick_lines({800: {"stiff": [8.0, None, 1], "quick": [10.0, None, 1]}}, (2.5, 3.5))
+      == ["- 800 C, out 2.5-3.5 s: E/1e3 against quick -20.0% (one seed each, so no SE)."])
 one_each = rs._against_23C_lines({23: {"stiff": [12.0, None, 1]}, 800: {"stiff": [8.0, None, 1]}}, (2.5, 3.5))
 check("_against_23C_lines: one seed on each side gives no SE, not SE 0.0",
       one_each == ["- 800 C against 23 C, out 2.5-3.5 s, E/1e3: -33.3% (one seed each, so no SE; 1 and 1 seeds)."])
