@@ -524,6 +524,12 @@ def report_section(doc):
     """The thesis report's hopper section (scripts/report_thesis.py, scripts/update_hopper_section.py)."""
     lines = [SECTION_TITLE, "", f"Run directories under `{doc['runs']}`. Cases `cases/hopper/quick_{{cdt,epsd2}}.toml` "
              "(docs/cases/hopper.md: the hopper's shape is assumed, Figure 2.5 not being in the text)."]
+    if doc.get("seed1_record"):
+        rec = doc["seed1_record"]
+        lines += ["", f"Seed 1 of {' and '.join(m.upper() for m in rec)} from the record "
+                  f"`{next(iter(rec.values()))['record']}` "
+                  "(its runs: " + ", ".join("`" + r["run"] + "`" for r in rec.values()) + "): the rows, Figure 2.12 profiles and mass flow "
+                  "as recorded there; the later seeds from their run directories."]
     lines += report_lines(doc) + ["", "![The transient](hopper_transient.png)", ""]
     if any(doc.get("figure2_12", {}).values()):
         lines += ["![Figure 2.12 form](figure2_12_surface_velocity_quick.png)", ""]
@@ -645,33 +651,62 @@ def seed_table_lines(summary):
     return lines
 
 
-def hopper_report(runs, out, every=0.1, gransol=None, plot=True, write_text=True, seed_times=SEED_TIMES):
+def seed1_from_record(record, seed_dirs):
+    """{model: the seed-1 parts of a hopper_report() JSON (series, Figure 2.12 profiles keyed by
+    float t, mass_flow)} for the models whose seed 1 has no run directory in seed_dirs. A seed-1 run
+    costs 4.5-5 hours of one core; its record (docs/report/hopper_quick.json) holds everything the
+    report reads of it, so seeds 2-3 run on another machine can join it without rerunning it, as
+    long as the code between the two binaries gives the same steps (docs/cases/hopper.md, "Session
+    42", checks that on the first 0.26 s). Exits if the record's detailed run is not seed 1 (its
+    seeds table would then be the one to merge, which this does not do)."""
+    rec = json.load(open(record))
+    out = {}
+    for m, ser in rec.get("series", {}).items():
+        if 1 in seed_dirs.get(m, {}):
+            continue
+        if run_seed(ser["run"]) != 1:
+            sys.exit(f"hopper_transient.py: {record}: the {m} series is {ser['run']}, not seed 1")
+        prof = {float(t): p for t, p in rec.get("figure2_12", {}).get(m, {}).items()}
+        out[m] = {"series": ser, "profiles": prof, "mass_flow": rec.get("mass_flow", {}).get(m), "record": record}
+    return out
+
+
+def hopper_report(runs, out, every=0.1, gransol=None, plot=True, write_text=True, seed_times=SEED_TIMES, record=None):
     """The transient (and, with a gransol binary, Figure 2.12 over the PIV window and section 2.4.4's
     findings) of the runs under `runs`; with several seeds of a model (scripts/hopper_seeds.py's
-    names), also the table over seeds at seed_times. Writes out/hopper_transient.{json,md,png} (and
-    figure2_12_surface_velocity_quick.png; write_text=False: the figures only); returns (Markdown
-    lines, the JSON dict)."""
+    names), also the table over seeds at seed_times. RECORD (a JSON this function wrote before)
+    stands in for a model's seed 1 where `runs` has no seed-1 directory (seed1_from_record).
+    Writes out/hopper_transient.{json,md,png} (and figure2_12_surface_velocity_quick.png;
+    write_text=False: the figures only); returns (Markdown lines, the JSON dict)."""
     os.makedirs(out, exist_ok=True)
-    dirs = find_runs(runs)
-    if not dirs:
-        sys.exit(f"hopper_transient.py: {runs}: no run directory named *cdt* or *epsd2* with snapshots")
-    series = {m: run_series(d, every, FIG_2_12_TIMES) for m, d in dirs.items()}
-    profiles = {m: surface_profiles(gransol, d, series[m]["t_last_s"]) for m, d in dirs.items()} if gransol else {}
-    doc = {"runs": runs, "series": series, "lead": lead_summary(series)}
     seed_dirs = find_seed_runs(runs)
-    seed_series = {m: {k: (series[m] if d == dirs[m] else run_series(d, every, FIG_2_12_TIMES)) for k, d in by_seed.items()}
+    recorded = seed1_from_record(record, seed_dirs) if record else {}
+    dirs = {m: d for m, d in find_runs(runs).items() if m not in recorded}
+    if not dirs and not recorded:
+        sys.exit(f"hopper_transient.py: {runs}: no run directory named *cdt* or *epsd2* with snapshots")
+    series = {m: (recorded[m]["series"] if m in recorded else run_series(dirs[m], every, FIG_2_12_TIMES))
+              for m in ("cdt", "epsd2") if m in recorded or m in dirs}
+    profiles = ({m: (recorded[m]["profiles"] if m in recorded else surface_profiles(gransol, dirs[m], series[m]["t_last_s"]))
+                 for m in series} if gransol else {})
+    doc = {"runs": runs, "series": series, "lead": lead_summary(series)}
+    if recorded:
+        doc["seed1_record"] = {m: {"record": r["record"], "run": r["series"]["run"]} for m, r in recorded.items()}
+    seed_series = {m: {k: (series[m] if d == dirs.get(m) else run_series(d, every, FIG_2_12_TIMES)) for k, d in by_seed.items()}
                    for m, by_seed in seed_dirs.items()}
+    for m in recorded:
+        seed_series[m] = dict(sorted({**seed_series.get(m, {}), 1: series[m]}.items()))
     seed_windows = {}
     if gransol:
-        for m, by_seed in seed_dirs.items():
+        for m, by_seed in seed_series.items():
             seed_windows[m] = {}
-            for k, d in by_seed.items():
-                pr = profiles[m] if d == dirs[m] else surface_profiles(gransol, d, seed_series[m][k]["t_last_s"])
+            for k, ser in by_seed.items():
+                d = seed_dirs.get(m, {}).get(k)
+                pr = profiles[m] if (m in recorded and k == 1) or d == dirs.get(m) else surface_profiles(gransol, d, ser["t_last_s"])
                 seed_windows[m][k] = {t: window_mean(p) for t, p in pr.items()}
     doc["seeds"] = seed_summary(seed_series, seed_windows, seed_times)
     doc["seeds"]["t_last_s"] = {m: {str(k): ser["t_last_s"] for k, ser in by_seed.items()} for m, by_seed in seed_series.items()}
     if gransol:
-        doc["mass_flow"] = {m: mass_flow(gransol, d) for m, d in dirs.items()}
+        doc["mass_flow"] = {m: (recorded[m]["mass_flow"] if m in recorded else mass_flow(gransol, dirs[m])) for m in series}
         doc["findings"] = thesis_findings(series, profiles) + [mass_flow_finding(doc["mass_flow"])]
         doc["figure2_12"] = {m: {str(t): p for t, p in pr.items()} for m, pr in profiles.items()}
         doc["piv_window_m"] = list(PIV_WINDOW_M)
@@ -728,8 +763,10 @@ def main(argv=None):
     ap.add_argument("--every", type=float, default=0.1, help="tabulate a snapshot every this many s (default 0.1)")
     ap.add_argument("--gransol", default=None, help="gransol binary: adds Figure 2.12 and section 2.4.4's findings")
     ap.add_argument("--no-plot", action="store_true")
+    ap.add_argument("--seed1-record", default=None, help="a hopper_transient JSON (docs/report/hopper_quick.json) whose "
+                    "seed 1 stands in for a model's missing seed-1 directory")
     a = ap.parse_args(argv)
-    lines, _ = hopper_report(a.runs, a.out or a.runs, a.every, a.gransol, not a.no_plot)
+    lines, _ = hopper_report(a.runs, a.out or a.runs, a.every, a.gransol, not a.no_plot, record=a.seed1_record)
     print("\n".join(lines))
 
 

@@ -295,6 +295,36 @@ check("the two-seed report reads back from its JSON", ht.report_lines(json.loads
 check("one seed each: no over-seeds table", not any(l.startswith("Over seeds") for l in lines))
 check("the findings' header says which seed they read", "this project (one seed per model)" in ht.findings_lines([])[0]
       and "the lowest seed of each model" in ht.findings_lines([], True)[0])
+# Seed 1 from a record (hopper_transient --seed1-record): seeds 2 run elsewhere, seed 1's directory
+# gone, its JSON kept. The over-seeds table must come out as it did with seed 1's directory there.
+rec_path = os.path.join(WORK, "seed1_record.json")
+os.makedirs(os.path.join(WORK, "seed1_only"), exist_ok=True)
+os.makedirs(os.path.join(WORK, "seeds2_only"), exist_ok=True)
+for model in ("quick_cdt", "quick_epsd2"):
+    shutil.copytree(os.path.join(WORK, model), os.path.join(WORK, "seed1_only", model))
+    shutil.copytree(os.path.join(WORK, model + "_s2"), os.path.join(WORK, "seeds2_only", model + "_s2"))
+_, doc1 = ht.hopper_report(os.path.join(WORK, "seed1_only"), os.path.join(WORK, "out4"), 0.1, plot=False, seed_times=(0.1,))
+json.dump(doc1, open(rec_path, "w"))
+lines5, doc5 = ht.hopper_report(os.path.join(WORK, "seeds2_only"), os.path.join(WORK, "out5"), 0.1, plot=False,
+                                seed_times=(0.1,), record=rec_path)
+check("seed 1 from the record: the over-seeds table as with seed 1's directory (seeds 1, 2; same numbers)",
+      json.loads(json.dumps(doc5["seeds"]["rows"])) == json.loads(json.dumps(doc2["seeds"]["rows"]))
+      and doc5["seeds"]["seeds"] == {"cdt": [1, 2], "epsd2": [1, 2]})
+check("seed 1 from the record: the detailed table is seed 1's, and the JSON says where it came from",
+      doc5["series"]["cdt"]["run"].endswith(os.path.join("seed1_only", "quick_cdt"))
+      and doc5["seed1_record"]["epsd2"]["record"] == rec_path)
+check("the section names the record", any("Seed 1 of CDT and EPSD2 from the record" in l for l in ht.report_section(doc5)))
+check("a record beside a seed-1 directory is not used for that model",
+      "seed1_record" not in ht.hopper_report(os.path.join(WORK, "seed1_only"), os.path.join(WORK, "out6"), 0.1, plot=False,
+                                             seed_times=(0.1,), record=rec_path)[1])
+bad = dict(doc1, series={"cdt": dict(doc1["series"]["cdt"], run=os.path.join(WORK, "quick_cdt_s2"))})
+json.dump(bad, open(rec_path + ".bad", "w"))
+try:
+    ht.hopper_report(os.path.join(WORK, "seeds2_only"), os.path.join(WORK, "out7"), 0.1, plot=False, record=rec_path + ".bad")
+    check("a record whose detailed run is seed 2: refused", False)
+except SystemExit as e:
+    check("a record whose detailed run is seed 2: refused, naming it", "not seed 1" in str(e) and "quick_cdt_s2" in str(e))
+
 os.makedirs(os.path.join(WORK, "other_cdt_s2", "snapshots"))
 try:
     ht.find_seed_runs(WORK)
