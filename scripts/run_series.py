@@ -735,7 +735,7 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
     lines = [STIFF_TITLE + f" (the Chapter 3 strip ten times stiffer, dt 5e-7 s, against the quick strip's E/1e4; "
              "every run from the empty plane; full width, g/s; `scripts/long_run_table.py` records "
              "docs/report/incline_stiff.json and incline_long_<T>C_history_fix.json; mean +- sample sd over the seeds; "
-             "`scripts/update_stiff_section.py`, docs/cases/incline_hightemp.md \"Session 39\" to \"Session 41\"):", ""]
+             "`scripts/update_stiff_section.py`, docs/cases/incline_hightemp.md \"Session 39\" to \"Session 42\"):", ""]
     table, summary = _stiff_table(gs, gq, [x for x in STIFF_WINDOW_EDGES if x <= b + 1e-9], span, True)
     lines += table + [""] + _against_quick_lines(summary, span) + _against_23C_lines(summary, span)
     if late:
