@@ -759,7 +759,36 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
                   f"check_spread at E/1e4 (docs/report/incline_spread_long.json; binaries {revs(gsq)}):", ""]
         sp_names = ("check_spread E/1e3", "check_spread E/1e4")
         lines += table + [""] + _against_quick_lines(sp_summary, span, sp_names) + _against_23C_lines(sp_summary, span, sp_names)
+        lines += _spread_late_lines(gss, gsq, span, late_span, sp_summary, sp_names)
     return lines + [""]
+
+
+def _spread_late_lines(gss, gsq, span, late_span, sp_summary, names):
+    """check_spread at E/1e3 past SPAN: the runs continued in their own directories (their records'
+    windows run on) to LATE_SPAN's end, against the E/1e4 check_spread seeds that reach it; where no
+    E/1e4 seed does (they ended with SPAN), the E/1e3 late rate against the E/1e4 rate over SPAN,
+    said to be two windows. [] when no E/1e3 check_spread run reaches LATE_SPAN's end."""
+    la, lb = late_span
+    reach = lambda groups: {k: r for k, r in ((k, [e for e in v if e["t_end_s"] >= lb - EDGE_TOL_S]) for k, v in groups.items()) if r}
+    gl = reach(gss)
+    if not gl:
+        return []
+    edges = [round(la + 0.5 * i, 6) for i in range(int(round((lb - la) / 0.5)) + 1)]
+    table, late_summary = _stiff_table(gl, reach(gsq), edges, late_span, False, names)
+    out = ["", f"check_spread at E/1e3 past {span[1]:g} s: runs continued in their directories from their {span[1]:g} s "
+           f"final.h5 to {lb:g} s, against the E/1e4 check_spread seeds that reach it:", ""]
+    out += table + [""] + _against_quick_lines(late_summary, late_span, names)
+    for T, s in sorted(late_summary.items()):
+        early = sp_summary.get(T, {}).get("quick")
+        if s.get("quick") or not s.get("stiff") or not early:
+            continue
+        c, se = ratio_change(s["stiff"], early)
+        z = difference_in_se(s["stiff"], early)
+        err = ("one seed each, so no SE" if s["stiff"][1] is None and early[1] is None else f"SE {se:.1f} points"
+               + (f"; the difference is {z:+.1f} standard errors" if z is not None else "; the SE holds one side's seed spread only"))
+        out.append(f"- {T} C: {names[0]} over {la:g}-{lb:g} s against {names[1]} over {span[0]:g}-{span[1]:g} s (its runs end "
+                   f"at {span[1]:g} s): {c:+.1f}% ({err}; {s['stiff'][2]} and {early[2]} seeds).")
+    return out
 
 
 def stiff_block(report_dir, stiff=None, quick=None, late=None, spread_stiff=None, spread=None,

@@ -577,6 +577,32 @@ check("stiff_check_lines, check_spread table: each form's 800 C change from 23 C
       > sp23[i_sp23:].index(f"- 800 C against 23 C, out 2.5-3.5 s, check_spread E/1e4: {100 * (7.5 / 12.5 - 1):+.1f}% (SE {se_q:.1f} points; 2 and 2 seeds).")
       and [l for l in sp23[:i_sp23] if "against 23 C" in l] == [l for l in sl if "against 23 C" in l]
       and not any("against 23 C" in l for l in sps[i_sp:]))  # no 23 C check_spread_stiff run, no line
+# check_spread E/1e3 runs continued in place past 3.5 s: a late table from the same records, against
+# the E/1e4 seeds that reach 5 s (800 C), and where none does (23 C) the late rate against E/1e4's
+# 2.5-3.5 s rate, said to be two windows.
+spl = rs.stiff_check_lines(stiff_recs, quick_recs,
+    spread_stiff={"/s/d": srec("incline_hightemp_check_spread_stiff_23C", 1, [0] * 5 + [11.0, 11.0, 12.0, 12.0, 12.0], t_end=5.0),
+                  "/s/d_s2": srec("incline_hightemp_check_spread_stiff_23C", 2, [0] * 5 + [11.0, 11.0, 13.0, 13.0, 13.0], t_end=5.0),
+                  "/s/f": srec("incline_hightemp_check_spread_stiff_800C", 1, [0] * 5 + [8.0, 8.0, 6.0, 6.0, 6.0], t_end=5.0),
+                  "/s/g": srec("incline_hightemp_check_spread_stiff_800C", 2, [0] * 5 + [8.0, 8.0])},
+    spread={"/s/e": srec("incline_hightemp_check_spread_23C", 1, [0] * 5 + [12.0, 12.0]),
+            "/s/e_s2": srec("incline_hightemp_check_spread_23C", 2, [0] * 5 + [13.0, 13.0]),
+            "/s/h": srec("incline_hightemp_check_spread_800C", 1, [0] * 5 + [7.0, 7.0, 5.0, 5.0, 5.0], t_end=5.0),
+            "/s/h_s2": srec("incline_hightemp_check_spread_800C", 2, [0] * 5 + [6.0, 6.0, 4.0, 4.0, 4.0], t_end=5.0)})
+i_spl = next((i for i, l in enumerate(spl) if l.startswith("check_spread at E/1e3 past 3.5 s")), None)
+late_rows = spl[i_spl:] if i_spl is not None else []
+z_cross = (12.5 - 12.5) / math.sqrt(0.5 / 2 + 0.5 / 2)
+check("stiff_check_lines, check_spread past 3.5 s: the late table from the same records; 800 C against the E/1e4 seeds "
+      "that reach 5 s; 23 C (no E/1e4 seed past 3.5 s) against E/1e4's 2.5-3.5 s rate, said so; the 3.5 s-only seed left out",
+      i_spl is not None
+      and next(l for l in late_rows if l.startswith("| 23 | **check_spread E/1e3** |")).split(" | ")[6] == "**12.50 +- 0.71**"
+      and not any(l.startswith("| 23 | check_spread E/1e4") for l in late_rows)
+      and next(l for l in late_rows if l.startswith("| 800 | check_spread E/1e3 seed 1 |")).split(" | ")[6] == "6.00"
+      and not any(l.startswith("| 800 | check_spread E/1e3 seed 2 |") for l in late_rows)
+      and next(l for l in late_rows if l.startswith("| 800 | check_spread E/1e4 |")).split(" | ")[6] == "**4.50 +- 0.71**"
+      and f"- 800 C, out 3.5-5 s: check_spread E/1e3 against check_spread E/1e4 {100 * (6.0 / 4.5 - 1):+.1f}% (SE {100 * 6.0 / 4.5 * math.sqrt(0.5 / 2 / 4.5 ** 2):.1f} points; one seed of check_spread E/1e3, so the SE holds only the other side's seed spread)." in late_rows
+      and f"- 23 C: check_spread E/1e3 over 3.5-5 s against check_spread E/1e4 over 2.5-3.5 s (its runs end at 3.5 s): +0.0% (SE {100 * math.sqrt(0.5 / 2 / 12.5 ** 2 + 0.5 / 2 / 12.5 ** 2):.1f} points; the difference is {z_cross:+.1f} standard errors; 2 and 2 seeds)." in late_rows
+      and not any(l.startswith("check_spread at E/1e3 past") for l in sp23))
 check("_against_quick_lines: one seed of each form gives no SE, not SE 0.0 with 'the other side's' spread",
       rs._against_quick_lines({800: {"stiff": [8.0, None, 1], "quick": [10.0, None, 1]}}, (2.5, 3.5))
       == ["- 800 C, out 2.5-3.5 s: E/1e3 against quick -20.0% (one seed each, so no SE)."])
