@@ -788,6 +788,31 @@ def _spread_late_lines(gss, gsq, span, late_span, sp_summary, names):
                + (f"; the difference is {z:+.1f} standard errors" if z is not None else "; the SE holds one side's seed spread only"))
         out.append(f"- {T} C: {names[0]} over {la:g}-{lb:g} s against {names[1]} over {span[0]:g}-{span[1]:g} s (its runs end "
                    f"at {span[1]:g} s): {c:+.1f}% ({err}; {s['stiff'][2]} and {early[2]} seeds).")
+    out += _against_late_23C_lines(sp_summary, late_summary, span, late_span, names[0])
+    return out
+
+
+def _against_late_23C_lines(summary, late_summary, span, late_span, name):
+    """Table 3.9's changes read with the 23 C plane no longer filling: each temperature's NAME rate
+    over SPAN (SUMMARY, of _stiff_table) against the 23 C NAME rate over LATE_SPAN (LATE_SUMMARY).
+    At E/1e3 the 23 C check_spread outflow is 3.8% under its inflow over 2.5-3.5 s and 0.9% under
+    over 3.5-5 s (docs/cases/incline_hightemp.md, "Session 42"). The two windows differ: a hotter
+    strip still filling over SPAN (600 C at E/1e3: outflow 5% under inflow, "Session 43") is read
+    low against the later 23 C rate. [] without a 23 C NAME run that reaches LATE_SPAN's end."""
+    cold = late_summary.get(23, {}).get("stiff")
+    if not cold:
+        return []
+    out = []
+    for T, s in sorted(summary.items()):
+        hot = s.get("stiff")
+        if T == 23 or not hot:
+            continue
+        c, se = ratio_change(hot, cold)
+        spread = [t for t, v in ((T, hot), (23, cold)) if v[1] is not None]
+        err = ("one seed each, so no SE" if not spread else f"SE {se:.1f} points" +
+               ("" if len(spread) == 2 else f", from the seed spread at {spread[0]} C alone"))
+        out.append(f"- {T} C over {span[0]:g}-{span[1]:g} s against 23 C over {late_span[0]:g}-{late_span[1]:g} s, {name}: "
+                   f"{c:+.1f}% ({err}; {hot[2]} and {cold[2]} seeds).")
     return out
 
 
