@@ -219,7 +219,7 @@ if inc:
               "strip's missing lateral spreading, `cases/incline_hightemp/check_spread_800C.toml`): docs/cases/incline_hightemp.md, "
               "\"Session 22\" and \"Session 23\" (three seeds: the 800 C gap is the spreading's, the 600 C one is not); how far "
               "the E reduction moves the check_spread reading of Table 3.9's changes: the block \"The quick form (E/1e4) against "
-              "E/1e3 from t = 0\" above, \"Session 41\" and \"Session 42\".", ""]
+              "E/1e3 from t = 0\" above, \"Session 41\" to \"Session 43\".", ""]
     json.dump(inc, open(os.path.join(OUT, "incline_quick.json"), "w"), indent=1)
 else:
     lines += ["Not run: pass `--incline DIR` with runs named `<T>C_P<period>[_s<seed>]` (see docs/cases/incline_hightemp.md).", ""]

@@ -735,7 +735,7 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
     lines = [STIFF_TITLE + f" (the Chapter 3 strip ten times stiffer, dt 5e-7 s, against the quick strip's E/1e4; "
              "every run from the empty plane; full width, g/s; `scripts/long_run_table.py` records "
              "docs/report/incline_stiff.json and incline_long_<T>C_history_fix.json; mean +- sample sd over the seeds; "
-             "`scripts/update_stiff_section.py`, docs/cases/incline_hightemp.md \"Session 39\" to \"Session 42\"):", ""]
+             "`scripts/update_stiff_section.py`, docs/cases/incline_hightemp.md \"Session 39\" to \"Session 43\"):", ""]
     table, summary = _stiff_table(gs, gq, [x for x in STIFF_WINDOW_EDGES if x <= b + 1e-9], span, True)
     lines += table + [""] + _against_quick_lines(summary, span) + _against_23C_lines(summary, span)
     if late:
@@ -788,6 +788,7 @@ def _spread_late_lines(gss, gsq, span, late_span, sp_summary, names):
                + (f"; the difference is {z:+.1f} standard errors" if z is not None else "; the SE holds one side's seed spread only"))
         out.append(f"- {T} C: {names[0]} over {la:g}-{lb:g} s against {names[1]} over {span[0]:g}-{span[1]:g} s (its runs end "
                    f"at {span[1]:g} s): {c:+.1f}% ({err}; {s['stiff'][2]} and {early[2]} seeds).")
+    out += _against_23C_lines(late_summary, late_span, names)  # the same late window on both sides, where a hot run reaches it
     out += _against_late_23C_lines(sp_summary, late_summary, span, late_span, names[0])
     return out
 
