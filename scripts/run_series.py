@@ -699,6 +699,16 @@ def _against_quick_lines(summary, span, names=("E/1e3", "quick")):
     return out
 
 
+def _change_from_23C(T, hot, cold):
+    """(100 (hot / cold - 1), the words for its SE) for [mean, sd, n] at T and at 23 C: no SE with
+    one seed on each side, and said so where only one side has a seed spread."""
+    c, se = ratio_change(hot, cold)
+    spread = [t for t, v in ((T, hot), (23, cold)) if v[1] is not None]
+    err = ("one seed each, so no SE" if not spread else f"SE {se:.1f} points" +
+           ("" if len(spread) == 2 else f", from the seed spread at {spread[0]} C alone"))
+    return c, err
+
+
 def _against_23C_lines(summary, span, names=("E/1e3", "quick (E/1e4)")):
     """Each form's outflow change over SPAN from 23 C to every other temperature in SUMMARY (of
     _stiff_table), the quick form (NAMES[1]) first: Table 3.9's column; nothing without 23 C."""
@@ -711,10 +721,7 @@ def _against_23C_lines(summary, span, names=("E/1e3", "quick (E/1e4)")):
         for form, name in (("quick", names[1]), ("stiff", names[0])):
             if s.get(form) and summary[23].get(form):
                 hot, cold = s[form], summary[23][form]
-                c, se = ratio_change(hot, cold)
-                spread = [t for t, v in ((T, hot), (23, cold)) if v[1] is not None]
-                err = ("one seed each, so no SE" if not spread else f"SE {se:.1f} points" +
-                       ("" if len(spread) == 2 else f", from the seed spread at {spread[0]} C alone"))
+                c, err = _change_from_23C(T, hot, cold)
                 out.append(f"- {T} C against 23 C, out {span[0]:g}-{span[1]:g} s, {name}: {c:+.1f}% ({err}; "
                            f"{hot[2]} and {cold[2]} seeds).")
     return out
@@ -808,10 +815,7 @@ def _against_late_23C_lines(summary, late_summary, span, late_span, name):
         hot = s.get("stiff")
         if T == 23 or not hot:
             continue
-        c, se = ratio_change(hot, cold)
-        spread = [t for t, v in ((T, hot), (23, cold)) if v[1] is not None]
-        err = ("one seed each, so no SE" if not spread else f"SE {se:.1f} points" +
-               ("" if len(spread) == 2 else f", from the seed spread at {spread[0]} C alone"))
+        c, err = _change_from_23C(T, hot, cold)
         out.append(f"- {T} C over {span[0]:g}-{span[1]:g} s against 23 C over {late_span[0]:g}-{late_span[1]:g} s, {name}: "
                    f"{c:+.1f}% ({err}; {hot[2]} and {cold[2]} seeds).")
     return out
