@@ -771,8 +771,8 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
 
 
 def _spread_late_lines(gss, gsq, span, late_span, sp_summary, names):
-    """check_spread at E/1e3 past SPAN: the runs continued in their own directories (their records'
-    windows run on) to LATE_SPAN's end, against the E/1e4 check_spread seeds that reach it; where no
+    """check_spread at E/1e3 past SPAN: the runs that reach LATE_SPAN's end (continued in their own
+    directories from SPAN's end, their records' windows running on, or run to it from the start), against the E/1e4 check_spread seeds that reach it; where no
     E/1e4 seed does (they ended with SPAN), the E/1e3 late rate against the E/1e4 rate over SPAN,
     said to be two windows. [] when no E/1e3 check_spread run reaches LATE_SPAN's end."""
     la, lb = late_span
@@ -782,8 +782,9 @@ def _spread_late_lines(gss, gsq, span, late_span, sp_summary, names):
         return []
     edges = [round(la + 0.5 * i, 6) for i in range(int(round((lb - la) / 0.5)) + 1)]
     table, late_summary = _stiff_table(gl, reach(gsq), edges, late_span, False, names)
-    out = ["", f"check_spread at E/1e3 past {span[1]:g} s: runs continued in their directories from their {span[1]:g} s "
-           f"final.h5 to {lb:g} s, against the E/1e4 check_spread seeds that reach it:", ""]
+    out = ["", f"check_spread at E/1e3 past {span[1]:g} s: the runs that reach {lb:g} s (continued in their directories "
+           f"from their {span[1]:g} s final.h5, or run to {lb:g} s from the start), against the E/1e4 check_spread seeds "
+           "that reach it:", ""]
     out += table + [""] + _against_quick_lines(late_summary, late_span, names)
     for T, s in sorted(late_summary.items()):
         early = sp_summary.get(T, {}).get("quick")
@@ -803,10 +804,10 @@ def _spread_late_lines(gss, gsq, span, late_span, sp_summary, names):
 def _against_late_23C_lines(summary, late_summary, span, late_span, name):
     """Table 3.9's changes read with the 23 C plane no longer filling: each temperature's NAME rate
     over SPAN (SUMMARY, of _stiff_table) against the 23 C NAME rate over LATE_SPAN (LATE_SUMMARY).
-    At E/1e3 the 23 C check_spread outflow is 3.8% under its inflow over 2.5-3.5 s and 0.9% under
-    over 3.5-5 s (docs/cases/incline_hightemp.md, "Session 42"). The two windows differ: a hotter
-    strip still filling over SPAN (600 C at E/1e3: outflow 5% under inflow, "Session 43") is read
-    low against the later 23 C rate. [] without a 23 C NAME run that reaches LATE_SPAN's end."""
+    At E/1e3 the 23 C check_spread outflow is further under its inflow over 2.5-3.5 s than over
+    3.5-5 s (the report's block has both; docs/cases/incline_hightemp.md, "Session 42"). The two
+    windows differ: a hotter strip still filling over SPAN (600 C, "Session 43") is read low
+    against the later 23 C rate. [] without a 23 C NAME run that reaches LATE_SPAN's end."""
     cold = late_summary.get(23, {}).get("stiff")
     if not cold:
         return []
