@@ -689,14 +689,22 @@ def _against_quick_lines(summary, span, names=("E/1e3", "quick")):
     for T, s in sorted(summary.items()):
         for what, suffix in (("out", ""), ("in", "_in")):
             if s.get("stiff" + suffix) and s.get("quick" + suffix):
-                c, se = ratio_change(s["stiff" + suffix], s["quick" + suffix])
-                z = difference_in_se(s["stiff" + suffix], s["quick" + suffix])
-                one = [n for n, v in zip(names, (s["stiff" + suffix], s["quick" + suffix])) if v[1] is None]
-                err = ("one seed each, so no SE" if len(one) == 2 else f"SE {se:.1f} points"
-                       + (f"; the difference is {z:+.1f} standard errors" if z is not None else
-                          f"; one seed of {one[0]}, so the SE holds only the other side's seed spread"))
+                c, err = _difference_and_se_words(s["stiff" + suffix], s["quick" + suffix], names)
                 out.append(f"- {T} C, {what} {span[0]:g}-{span[1]:g} s: {names[0]} against {names[1]} {c:+.1f}% ({err}).")
     return out
+
+
+def _difference_and_se_words(a, b, names):
+    """(100 (a / b - 1), the words for its SE) for [mean, sd, n] of the forms NAMES: the difference
+    in standard errors where both sides have a seed spread, no SE with one seed on each side, and
+    which side has one seed otherwise."""
+    c, se = ratio_change(a, b)
+    z = difference_in_se(a, b)
+    one = [n for n, v in zip(names, (a, b)) if v[1] is None]
+    err = ("one seed each, so no SE" if len(one) == 2 else f"SE {se:.1f} points"
+           + (f"; the difference is {z:+.1f} standard errors" if z is not None else
+              f"; one seed of {one[0]}, so the SE holds only the other side's seed spread"))
+    return c, err
 
 
 def _change_from_23C(T, hot, cold):
@@ -790,10 +798,7 @@ def _spread_late_lines(gss, gsq, span, late_span, sp_summary, names):
         early = sp_summary.get(T, {}).get("quick")
         if s.get("quick") or not s.get("stiff") or not early:
             continue
-        c, se = ratio_change(s["stiff"], early)
-        z = difference_in_se(s["stiff"], early)
-        err = ("one seed each, so no SE" if s["stiff"][1] is None and early[1] is None else f"SE {se:.1f} points"
-               + (f"; the difference is {z:+.1f} standard errors" if z is not None else "; the SE holds one side's seed spread only"))
+        c, err = _difference_and_se_words(s["stiff"], early, names)
         out.append(f"- {T} C: {names[0]} over {la:g}-{lb:g} s against {names[1]} over {span[0]:g}-{span[1]:g} s (its runs end "
                    f"at {span[1]:g} s): {c:+.1f}% ({err}; {s['stiff'][2]} and {early[2]} seeds).")
     out += _against_23C_lines(late_summary, late_span, names)  # the same late window on both sides, where a hot run reaches it

@@ -619,6 +619,16 @@ check("stiff_check_lines, check_spread past 3.5 s: each temperature's 2.5-3.5 s 
 check("_against_quick_lines: one seed of each form gives no SE, not SE 0.0 with 'the other side's' spread",
       rs._against_quick_lines({800: {"stiff": [8.0, None, 1], "quick": [10.0, None, 1]}}, (2.5, 3.5))
       == ["- 800 C, out 2.5-3.5 s: E/1e3 against quick -20.0% (one seed each, so no SE)."])
+# the cross-window line of _spread_late_lines words its SE as _against_quick_lines does: here one
+# 23 C E/1e3 seed reaches 5 s (12.0) against two E/1e4 seeds over 2.5-3.5 s (12.5 +- sqrt(0.5))
+one_late = rs.stiff_check_lines(stiff_recs, quick_recs,
+    spread_stiff={"/s/d": srec("incline_hightemp_check_spread_stiff_23C", 1, [0] * 5 + [11.0, 11.0, 12.0, 12.0, 12.0], t_end=5.0)},
+    spread={"/s/e": srec("incline_hightemp_check_spread_23C", 1, [0] * 5 + [12.0, 12.0]),
+            "/s/e_s2": srec("incline_hightemp_check_spread_23C", 2, [0] * 5 + [13.0, 13.0])})
+check("_spread_late_lines: a cross-window change with one seed on one side names that side, as _against_quick_lines does",
+      f"- 23 C: check_spread E/1e3 over 3.5-5 s against check_spread E/1e4 over 2.5-3.5 s (its runs end at 3.5 s): "
+      f"{100 * (12.0 / 12.5 - 1):+.1f}% (SE {100 * 12.0 / 12.5 * math.sqrt(0.5 / 2 / 12.5 ** 2):.1f} points; one seed of "
+      "check_spread E/1e3, so the SE holds only the other side's seed spread; 1 and 2 seeds)." in one_late)
 one_each = rs._against_23C_lines({23: {"stiff": [12.0, None, 1]}, 800: {"stiff": [8.0, None, 1]}}, (2.5, 3.5))
 check("_against_23C_lines: one seed on each side gives no SE, not SE 0.0",
       one_each == ["- 800 C against 23 C, out 2.5-3.5 s, E/1e3: -33.3% (one seed each, so no SE; 1 and 1 seeds)."])
