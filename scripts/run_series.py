@@ -780,9 +780,9 @@ def stiff_check_lines(stiff, quick, span=STIFF_SPAN_S, late=None, late_span=STIF
 
 def _spread_late_lines(gss, gsq, span, late_span, sp_summary, names):
     """check_spread at E/1e3 past SPAN: the runs that reach LATE_SPAN's end (continued in their own
-    directories from SPAN's end, their records' windows running on, or run to it from the start), against the E/1e4 check_spread seeds that reach it; where no
-    E/1e4 seed does (they ended with SPAN), the E/1e3 late rate against the E/1e4 rate over SPAN,
-    said to be two windows. [] when no E/1e3 check_spread run reaches LATE_SPAN's end."""
+    directories from SPAN's end, their records' windows running on, or run to it from the start),
+    against the E/1e4 check_spread seeds that reach it; where no E/1e4 seed does (they ended with
+    SPAN), the E/1e3 late rate against the E/1e4 rate over SPAN, said to be two windows. [] when no E/1e3 check_spread run reaches LATE_SPAN's end."""
     la, lb = late_span
     reach = lambda groups: {k: r for k, r in ((k, [e for e in v if e["t_end_s"] >= lb - EDGE_TOL_S]) for k, v in groups.items()) if r}
     gl = reach(gss)

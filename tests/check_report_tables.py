@@ -604,15 +604,15 @@ check("stiff_check_lines, check_spread past 3.5 s: the late table from the same 
       and f"- 23 C: check_spread E/1e3 over 3.5-5 s against check_spread E/1e4 over 2.5-3.5 s (its runs end at 3.5 s): +0.0% (SE {100 * math.sqrt(0.5 / 2 / 12.5 ** 2 + 0.5 / 2 / 12.5 ** 2):.1f} points; the difference is {z_cross:+.1f} standard errors; 2 and 2 seeds)." in late_rows
       and not any(l.startswith("check_spread at E/1e3 past") for l in sp23))
 # ... and Table 3.9's changes against the 23 C E/1e3 rate over 3.5-5 s (12.5 +- 0.71, 2 seeds):
-# 800 C's two seeds give 8.0 +- 0 over 2.5-3.5 s, so -36.0%, SE 100 * 0.64 * sqrt(0.5 / 2) / 12.5.
+# 800 C's two seeds give 8.0 +- 0 over 2.5-3.5 s, so -36.0%, SE 100 * (8.0 / 12.5) * sqrt(0.5 / 2) / 12.5.
 check("stiff_check_lines, check_spread past 3.5 s: each temperature's 2.5-3.5 s E/1e3 rate against the 23 C E/1e3 rate "
       "over 3.5-5 s, worked by hand; only for E/1e3, and only with a 23 C run reaching 5 s",
       f"- 800 C over 2.5-3.5 s against 23 C over 3.5-5 s, check_spread E/1e3: {100 * (8.0 / 12.5 - 1):+.1f}% "
-      f"(SE {100 * 0.64 * math.sqrt(0.5 / 2) / 12.5:.1f} points; 2 and 2 seeds)." in late_rows
+      f"(SE {100 * 8.0 / 12.5 * math.sqrt(0.5 / 2) / 12.5:.1f} points; 2 and 2 seeds)." in late_rows
       and sum(" against 23 C over 3.5-5 s" in l for l in late_rows) == 1
       # the same window on both sides where the hot run reaches 5 s: 800 C seed 1's 6.0 against 12.5 +- 0.71
       and f"- 800 C against 23 C, out 3.5-5 s, check_spread E/1e3: {100 * (6.0 / 12.5 - 1):+.1f}% (SE "
-          f"{100 * 0.48 * math.sqrt(0.5 / 2) / 12.5:.1f} points, from the seed spread at 23 C alone; 1 and 2 seeds)." in late_rows
+          f"{100 * 6.0 / 12.5 * math.sqrt(0.5 / 2) / 12.5:.1f} points, from the seed spread at 23 C alone; 1 and 2 seeds)." in late_rows
       and rs._against_late_23C_lines({800: {"stiff": [8.0, 0.0, 2]}}, {800: {"stiff": [6.0, 0.0, 1]}}, (2.5, 3.5), (3.5, 5.0), "x") == []
       and rs._against_late_23C_lines({800: {"stiff": [8.0, None, 1]}}, {23: {"stiff": [10.0, None, 1]}}, (2.5, 3.5), (3.5, 5.0), "x")
       == ["- 800 C over 2.5-3.5 s against 23 C over 3.5-5 s, x: -20.0% (one seed each, so no SE; 1 and 1 seeds)."])
